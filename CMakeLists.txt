@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.10)
+project(semantic_map_navigation)
+
+find_package(catkin REQUIRED COMPONENTS
+  message_generation
+  std_msgs
+  geometry_msgs
+  pcl_msgs
+  roslaunch
+)
+
+catkin_python_setup()
+
+add_message_files(
+  FILES
+  BoundingBox.msg
+  BoundingBoxArray.msg
+  ClusterPointIndices.msg
+)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs pcl_msgs)
+
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs pcl_msgs)
+
+file(GLOB launch_files "${CMAKE_CURRENT_SOURCE_DIR}/launch/*.launch")
+foreach(launch_file ${launch_files})
+  roslaunch_add_file_check(${launch_file})
+endforeach()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  file(GLOB rostest_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/test/*.test")
+  foreach(rostest_file ${rostest_files})
+    add_rostest(${rostest_file})
+  endforeach()
+endif()

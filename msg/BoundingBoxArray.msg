@@ -1,0 +1,3 @@
+# Field for field the same as jsk_recognition_msgs/BoundingBoxArray.
+Header header
+BoundingBox[] boxes

@@ -1,0 +1,7 @@
+from catkin_pkg.python_setup import generate_distutils_setup
+from setuptools import setup
+
+setup(**generate_distutils_setup(
+    packages=["semantic_map_navigation", "semantic_map_navigation.sim"],
+    package_dir={"": "src"},
+))
