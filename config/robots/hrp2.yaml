@@ -36,5 +36,6 @@ localisation:
   position_stddev: 0.0
   yaw_stddev: 0.0
 odometry:
+  topic: /odom
   drift_per_metre: 0.04
   yaw_drift_per_radian: 0.03

@@ -36,5 +36,6 @@ localisation:
   position_stddev: 0.02
   yaw_stddev: 0.01
 odometry:
+  topic: /base_odometry/odom
   drift_per_metre: 0.01      # stddev of position error per metre driven
   yaw_drift_per_radian: 0.01

@@ -70,6 +70,7 @@ class RobotProfile:
     localisation_stddev: Tuple[float, float]  # position (m), yaw (rad)
     drift_per_metre: float
     yaw_drift_per_radian: float
+    odometry_topic: str
     source: str = "<memory>"
 
     def head_transforms(self, pan, tilt):
@@ -137,6 +138,7 @@ def profile_from_dict(data, source="<memory>"):
                              float(_get(data, "localisation.yaw_stddev", source))),
         drift_per_metre=float(_get(data, "odometry.drift_per_metre", source)),
         yaw_drift_per_radian=float(_get(data, "odometry.yaw_drift_per_radian", source)),
+        odometry_topic=str(_get(data, "odometry.topic", source)),
         source=source)
 
 

@@ -1,0 +1,148 @@
+"""The mobile base: follows a planned path (move_base) or velocity commands (cmd_vel) within
+velocity and acceleration limits, and stops short of collisions with the real world."""
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..geometry import wrap_angle
+from .planner import PlanningError, plan_path
+
+
+@dataclass
+class GoalTolerance:
+    xy: float = 0.05  # m
+    yaw: float = 0.05  # rad
+    stuck_after: float = 10.0  # s without progress before a goal is aborted
+
+
+@dataclass
+class GoalState:
+    goal: np.ndarray  # x, y, yaw in the map frame
+    path: np.ndarray  # (N, 2) waypoints in the map frame
+    status: str = "active"  # active | succeeded | aborted | preempted
+    text: str = ""
+    best_distance: float = np.inf
+    best_yaw_error: float = np.inf
+    last_progress: float = 0.0
+
+
+def _limit(desired, current, max_velocity, max_acceleration, dt):
+    desired = np.clip(desired, -max_velocity, max_velocity)
+    return current + np.clip(desired - current, -max_acceleration * dt, max_acceleration * dt)
+
+
+class BaseDrive:
+    def __init__(self, profile, grid, tolerance=None, lookahead=0.3, safety_margin=0.1):
+        self.profile = profile
+        self.grid = grid
+        self.tolerance = tolerance or GoalTolerance()
+        self.lookahead = lookahead
+        self.safety_margin = safety_margin
+        self.velocity = np.zeros(3)  # vx, vy (base frame), wz
+        self.goal: Optional[GoalState] = None
+        self.cmd_vel = np.zeros(3)
+        self.cmd_vel_until = -np.inf
+        self.blocked = ""
+
+    # ------------------------------------------------------------------ commands
+    def set_goal(self, believed_pose, goal, now):
+        """Plan from where the robot believes it is; raises PlanningError for unreachable goals."""
+        radius = self.profile.base_radius
+        try:
+            # Keep a margin from obstacles where there is room; tight spots get the bare radius.
+            path = plan_path(self.grid, believed_pose[:2], goal[:2], radius + self.safety_margin)
+        except PlanningError:
+            path = plan_path(self.grid, believed_pose[:2], goal[:2], radius)
+        self.goal = GoalState(np.asarray(goal, dtype=float), path, last_progress=now)
+        return self.goal
+
+    def cancel_goal(self):
+        if self.goal is not None and self.goal.status == "active":
+            self.goal.status = "preempted"
+
+    def set_cmd_vel(self, velocity, now, timeout=0.5):
+        self.cmd_vel = np.asarray(velocity, dtype=float)
+        self.cmd_vel_until = now + timeout
+
+    # ------------------------------------------------------------------ control
+    def _desired_velocity(self, believed, now):
+        goal = self.goal
+        position, yaw = believed[:2], believed[2]
+        to_goal = goal.goal[:2] - position
+        distance = np.linalg.norm(to_goal)
+        yaw_error = wrap_angle(goal.goal[2] - yaw)
+        if distance < goal.best_distance - 0.02 or abs(yaw_error) < goal.best_yaw_error - 0.05:
+            goal.best_distance = min(goal.best_distance, distance)
+            goal.best_yaw_error = min(goal.best_yaw_error, abs(yaw_error))
+            goal.last_progress = now
+        if distance <= self.tolerance.xy and abs(yaw_error) <= self.tolerance.yaw:
+            goal.status, goal.text = "succeeded", "goal reached"
+            return np.zeros(3)
+        if now - goal.last_progress > self.tolerance.stuck_after:
+            goal.status, goal.text = "aborted", f"no progress for {self.tolerance.stuck_after:.0f} s"
+            return np.zeros(3)
+        target = self._lookahead_point(position)
+        direction = target - position
+        max_speed = self.profile.max_velocity[0]
+        # Slow down near the goal so the acceleration limit can stop the base in time.
+        speed = min(max_speed, np.sqrt(2.0 * self.profile.max_acceleration[0] * 0.5 * distance), 1.5 * distance)
+        world_velocity = direction / max(np.linalg.norm(direction), 1e-9) * speed if distance > self.tolerance.xy * 0.5 else np.zeros(2)
+        # Face the direction of travel (the camera looks where it goes), then the goal's yaw at the end.
+        heading = np.arctan2(direction[1], direction[0]) if distance > 0.5 else goal.goal[2]
+        wz = np.clip(2.0 * wrap_angle(heading - yaw), -self.profile.max_velocity[2], self.profile.max_velocity[2])
+        c, s = np.cos(yaw), np.sin(yaw)
+        body = np.array([c * world_velocity[0] + s * world_velocity[1], -s * world_velocity[0] + c * world_velocity[1]])
+        return np.array([body[0], body[1], wz])
+
+    def _lookahead_point(self, position):
+        path = self.goal.path
+        # Nearest segment, then walk `lookahead` metres further along the path.
+        starts, ends = path[:-1], path[1:]
+        seg = ends - starts
+        lengths = np.maximum(np.linalg.norm(seg, axis=1), 1e-9)
+        along = np.clip(np.einsum("ij,ij->i", position - starts, seg) / lengths ** 2, 0.0, 1.0)
+        nearest = starts + seg * along[:, None]
+        index = int(np.argmin(np.linalg.norm(nearest - position, axis=1)))
+        remaining = self.lookahead
+        point = nearest[index]
+        for i in range(index, len(seg)):
+            segment_left = np.linalg.norm(ends[i] - point)
+            if segment_left >= remaining:
+                return point + (ends[i] - point) / max(segment_left, 1e-9) * remaining
+            remaining -= segment_left
+            point = ends[i]
+        return path[-1]
+
+    def step(self, true_pose, believed_pose, now, dt):
+        """Advance one step: returns the base-frame velocity to apply to the true pose this step."""
+        desired = np.zeros(3)
+        if self.goal is not None and self.goal.status == "active":
+            desired = self._desired_velocity(believed_pose, now)
+        elif now < self.cmd_vel_until:
+            desired = self.cmd_vel
+        self.velocity = _limit(desired, self.velocity, self.profile.max_velocity, self.profile.max_acceleration, dt)
+        # A step that would bring the base into an obstacle is refused; an active goal is aborted.
+        next_pose = integrate(true_pose, self.velocity, dt)
+        clearance = float(self.grid.clearance_at(next_pose[None, :2])[0])
+        moving_closer = clearance < float(self.grid.clearance_at(true_pose[None, :2])[0])
+        if clearance < self.profile.base_radius - 0.05 and moving_closer:
+            self.velocity = np.zeros(3)
+            self.blocked = f"the base would collide at ({next_pose[0]:.2f}, {next_pose[1]:.2f})"
+            if self.goal is not None and self.goal.status == "active":
+                self.goal.status, self.goal.text = "aborted", self.blocked
+            return np.zeros(3)
+        self.blocked = ""
+        return self.velocity.copy()
+
+
+def integrate(pose, velocity, dt):
+    """x, y, yaw after moving with a base-frame velocity (vx, vy, wz) for dt."""
+    x, y, yaw = pose
+    mid = yaw + velocity[2] * dt / 2.0
+    c, s = np.cos(mid), np.sin(mid)
+    return np.array([x + (c * velocity[0] - s * velocity[1]) * dt, y + (s * velocity[0] + c * velocity[1]) * dt,
+                     wrap_angle(yaw + velocity[2] * dt)])
+
+
+__all__ = ["BaseDrive", "GoalTolerance", "GoalState", "PlanningError", "integrate"]

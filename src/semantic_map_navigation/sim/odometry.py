@@ -1,0 +1,58 @@
+"""Odometry that drifts with distance driven, and a localiser (map -> odom) with a small error.
+
+A robot with localisation (the PR2 with amcl) believes a pose close to the truth: map -> odom is
+re-estimated so that map -> base stays within a slowly wandering error.  A robot without it (the
+humanoid) keeps map -> odom where it started, so its walking drift shows in full.
+"""
+import numpy as np
+
+from ..geometry import pose2d_to_matrix, wrap_angle
+
+
+def _matrix_to_pose2d(matrix):
+    return np.array([matrix[0, 2], matrix[1, 2], np.arctan2(matrix[1, 0], matrix[0, 0])])
+
+
+class Odometry:
+    def __init__(self, profile, start_pose, rng, drift=True, localisation_error=True):
+        self.profile = profile
+        self.rng = rng
+        self.drift = drift
+        self.localisation_error = localisation_error
+        self.odom_pose = np.zeros(3)  # base in the odom frame; odom starts at the robot's start
+        self.map_to_odom = np.asarray(start_pose, dtype=float).copy()
+        self.error = np.zeros(3)  # believed minus true, for the localised robot
+
+    def update(self, true_pose, body_velocity, dt):
+        """Integrate one step of true base-frame motion into the odometry."""
+        distance = np.hypot(body_velocity[0], body_velocity[1]) * dt
+        turn = abs(body_velocity[2]) * dt
+        noisy = body_velocity * dt
+        if self.drift and (distance > 0 or turn > 0):
+            noisy = noisy + np.array([
+                self.rng.normal(0.0, self.profile.drift_per_metre * np.sqrt(distance)),
+                self.rng.normal(0.0, self.profile.drift_per_metre * np.sqrt(distance)),
+                self.rng.normal(0.0, self.profile.yaw_drift_per_radian * np.sqrt(turn) + 0.2 *
+                                self.profile.drift_per_metre * np.sqrt(distance)),
+            ])
+        c, s = np.cos(self.odom_pose[2]), np.sin(self.odom_pose[2])
+        self.odom_pose = np.array([self.odom_pose[0] + c * noisy[0] - s * noisy[1],
+                                   self.odom_pose[1] + s * noisy[0] + c * noisy[1],
+                                   wrap_angle(self.odom_pose[2] + noisy[2])])
+        if self.profile.localised:
+            self._localise(true_pose, dt)
+
+    def _localise(self, true_pose, dt, correlation_time=5.0):
+        if self.localisation_error:
+            sigma_xy, sigma_yaw = self.profile.localisation_stddev
+            decay = np.exp(-dt / correlation_time)
+            spread = np.sqrt(1.0 - decay ** 2)
+            self.error = self.error * decay + spread * self.rng.normal(0.0, 1.0, 3) * [sigma_xy, sigma_xy, sigma_yaw]
+        believed = np.asarray(true_pose) + self.error
+        believed[2] = wrap_angle(believed[2])
+        odom = pose2d_to_matrix(*self.odom_pose)
+        self.map_to_odom = _matrix_to_pose2d(pose2d_to_matrix(*believed) @ np.linalg.inv(odom))
+
+    def believed_pose(self):
+        """The base in the map frame as the robot believes it: map -> odom -> base."""
+        return _matrix_to_pose2d(pose2d_to_matrix(*self.map_to_odom) @ pose2d_to_matrix(*self.odom_pose))
