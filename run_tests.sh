@@ -17,8 +17,9 @@ rostest_failed=0
 for t in test/*.test; do
   name=$(basename "$t" .test)
   echo "== rostest $name"
-  if ./with_env.sh rostest --text semantic_map_navigation "$name.test" > "$results/rostest-$name.log" 2>&1; then
-    tail -n 6 "$results/rostest-$name.log" | grep -E 'SUMMARY|RESULT|passed|PASS' || true
+  # Not --text: with it rostest exits 0 whatever the result.
+  if ./with_env.sh rostest semantic_map_navigation "$name.test" > "$results/rostest-$name.log" 2>&1; then
+    grep -E '^ \* (RESULT|TESTS|ERRORS|FAILURES)' "$results/rostest-$name.log" | tr '\n' ' '; echo
   else
     rostest_failed=1
     tail -n 60 "$results/rostest-$name.log"

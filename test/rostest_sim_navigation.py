@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""rostest: move_base reaches a spot within tolerance, aborts an unreachable goal; the head moves the camera."""
+import sys
+import unittest
+
+import actionlib
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from actionlib_msgs.msg import GoalStatus
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from semantic_map_navigation.robot_profile import load_profile
+from semantic_map_navigation.ros import messages
+from semantic_map_navigation.world import load_world
+
+
+class SimNavigationTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("sim_navigation_test")
+        cls.profile = load_profile(rospy.get_param("~robot", "pr2"))
+        cls.world = load_world(rospy.get_param("~world"))
+        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        assert cls.client.wait_for_server(rospy.Duration(30.0)), "no move_base server"
+        cls.tf_buffer = tf2_ros.Buffer()
+        cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
+
+    def send(self, pose, timeout=90.0):
+        goal = MoveBaseGoal()
+        goal.target_pose.header = messages.header(self.world.frame_id, rospy.get_time())
+        goal.target_pose.pose = messages.pose_to_msg(pose)
+        self.client.send_goal(goal)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(timeout)), "no result in time")
+        return self.client.get_state(), self.client.get_goal_status_text()
+
+    def base_in_map(self):
+        transform = self.tf_buffer.lookup_transform(self.profile.frames["map"], self.profile.frames["base"],
+                                                    rospy.Time(0), rospy.Duration(1.0))
+        q = transform.transform.rotation
+        yaw = np.arctan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y ** 2 + q.z ** 2))
+        return transform.transform.translation.x, transform.transform.translation.y, yaw
+
+    def test_1_goal_reached_within_tolerance(self):
+        spot = self.world.spot_pose("fridge-front-spot")
+        state, text = self.send(spot)
+        self.assertEqual(state, GoalStatus.SUCCEEDED, text)
+        x, y, yaw = self.base_in_map()
+        self.assertLess(np.hypot(x - spot.position[0], y - spot.position[1]), 0.06)
+        self.assertLess(abs(np.arctan2(np.sin(yaw - spot.yaw), np.cos(yaw - spot.yaw))), 0.06)
+
+    def test_2_unreachable_goal_is_aborted(self):
+        inside_fridge = self.world.object_pose("room73b2-hitachi-fiesta-refrigerator")
+        state, text = self.send(inside_fridge, timeout=10.0)
+        self.assertEqual(state, GoalStatus.ABORTED)
+        self.assertIn("blocked", text)
+
+    def test_3_head_command_moves_camera_frame(self):
+        frames = self.profile.frames
+        before = self.tf_buffer.lookup_transform(frames["base"], frames["optical"], rospy.Time(0), rospy.Duration(1.0))
+        publisher = rospy.Publisher(self.profile.head_command_topic, JointTrajectory, queue_size=1, latch=True)
+        trajectory = JointTrajectory(joint_names=[self.profile.pan.joint, self.profile.tilt.joint])
+        trajectory.points = [JointTrajectoryPoint(positions=[0.5, self.profile.tilt.initial],
+                                                  time_from_start=rospy.Duration(1.0))]
+        publisher.publish(trajectory)
+        rospy.sleep(3.0)
+        after = self.tf_buffer.lookup_transform(frames["base"], frames["optical"], rospy.Time(0), rospy.Duration(1.0))
+        moved = np.hypot(after.transform.translation.x - before.transform.translation.x,
+                         after.transform.translation.y - before.transform.translation.y)
+        self.assertGreater(moved, 0.02)
+        pan = np.arctan2(after.transform.translation.y, after.transform.translation.x - self.profile.links["head_pan"][0])
+        self.assertGreater(pan, 0.2)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("semantic_map_navigation", "sim_navigation", SimNavigationTest, sys.argv)

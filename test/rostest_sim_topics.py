@@ -1,0 +1,118 @@
+#!/usr/bin/env python3
+"""rostest: every sim topic publishes at its rate, with matching stamps and sizes; TF resolves."""
+import sys
+import threading
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
+
+from semantic_map_navigation.msg import BoundingBoxArray
+from semantic_map_navigation.robot_profile import load_profile
+from semantic_map_navigation.ros import messages
+
+
+class Recorder:
+    def __init__(self, topic, msg_type):
+        self.messages = []
+        self.lock = threading.Lock()
+        self.subscriber = rospy.Subscriber(topic, msg_type, self.callback, queue_size=50)
+
+    def callback(self, msg):
+        with self.lock:
+            self.messages.append(msg)
+
+
+class SimTopicsTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("sim_topics_test")
+        cls.profile = load_profile(rospy.get_param("~robot", "pr2"))
+        cls.width, cls.height = rospy.get_param("~width"), rospy.get_param("~height")
+        cls.camera_rate = rospy.get_param("~camera_rate")
+        ns = cls.profile.camera_namespace
+        cls.topics = {
+            "rgb": Recorder(f"{ns}/rgb/image_rect_color", Image),
+            "rgb_info": Recorder(f"{ns}/rgb/camera_info", CameraInfo),
+            "depth": Recorder(f"{ns}/depth_registered/image_rect", Image),
+            "cloud": Recorder(f"{ns}/depth_registered/points", PointCloud2),
+            "label": Recorder("/sim/ground_truth/label", Image),
+            "objects": Recorder("/sim/ground_truth/objects", BoundingBoxArray),
+            "joints": Recorder("/joint_states", JointState),
+            "clock": Recorder("/clock", Clock),
+        }
+        cls.tf_buffer = tf2_ros.Buffer()
+        cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
+        deadline = rospy.get_time() + 6.0  # sim seconds
+        while not rospy.is_shutdown() and rospy.get_time() < deadline:
+            rospy.sleep(0.1)
+
+    def sim_rate(self, msgs):
+        stamps = np.array([m.header.stamp.to_sec() for m in msgs])
+        return (len(stamps) - 1) / (stamps[-1] - stamps[0])
+
+    def test_camera_topics_publish_at_rate(self):
+        for name in ("rgb", "rgb_info", "depth", "cloud", "label"):
+            msgs = self.topics[name].messages
+            self.assertGreater(len(msgs), 5, f"{name}: only {len(msgs)} messages")
+            self.assertAlmostEqual(self.sim_rate(msgs), self.camera_rate, delta=0.2 * self.camera_rate, msg=name)
+
+    def test_sizes_and_encodings(self):
+        rgb, depth, label = (self.topics[n].messages[-1] for n in ("rgb", "depth", "label"))
+        for msg, encoding in ((rgb, "bgr8"), (depth, "32FC1"), (label, "mono8")):
+            self.assertEqual((msg.width, msg.height, msg.encoding), (self.width, self.height, encoding))
+        cloud = self.topics["cloud"].messages[-1]
+        self.assertEqual((cloud.width, cloud.height), (self.width, self.height))
+        points = messages.cloud_xyz_from_msg(cloud)
+        depth_image = messages.image_from_msg(depth)
+        valid = np.isfinite(depth_image)
+        self.assertGreater(valid.mean(), 0.5)
+        np.testing.assert_allclose(points[..., 2][valid], depth_image[valid], atol=1e-5)
+        info = self.topics["rgb_info"].messages[-1]
+        self.assertEqual((info.width, info.height), (self.width, self.height))
+        self.assertEqual(rgb.header.frame_id, self.profile.frames["optical"])
+
+    def test_stamps_match(self):
+        rgb_stamps = {m.header.stamp for m in self.topics["rgb"].messages}
+        info_stamps = {m.header.stamp for m in self.topics["rgb_info"].messages}
+        label_stamps = {m.header.stamp for m in self.topics["label"].messages}
+        self.assertTrue(rgb_stamps & info_stamps and rgb_stamps & label_stamps)
+        rgb_sorted = np.array(sorted(s.to_sec() for s in rgb_stamps))
+        # Subscriptions start at different moments: judge only depth frames inside the RGB span.
+        for depth in self.topics["depth"].messages:
+            if not rgb_sorted[0] + 0.01 < depth.header.stamp.to_sec() < rgb_sorted[-1] - 0.01:
+                continue
+            nearest = np.min(np.abs(rgb_sorted - depth.header.stamp.to_sec()))
+            self.assertLessEqual(nearest, 0.0041)  # the configured stamp jitter
+
+    def test_ground_truth_objects(self):
+        boxes = self.topics["objects"].messages[-1].boxes
+        labels = sorted({b.label for b in boxes})
+        self.assertEqual(labels, [1, 2, 3, 4])
+        for box in boxes:
+            self.assertTrue(all(np.isfinite([box.pose.position.x, box.dimensions.x, box.dimensions.y, box.dimensions.z])))
+            self.assertGreater(min(box.dimensions.x, box.dimensions.y, box.dimensions.z), 0.0)
+
+    def test_clock_and_joint_states(self):
+        self.assertGreater(len(self.topics["clock"].messages), 100)
+        joints = self.topics["joints"].messages[-1]
+        self.assertEqual(joints.name, [self.profile.pan.joint, self.profile.tilt.joint])
+        self.assertGreater(self.sim_rate(self.topics["joints"].messages), 20.0)
+
+    def test_tf_chain_resolves(self):
+        frames = self.profile.frames
+        transform = self.tf_buffer.lookup_transform(frames["map"], frames["optical"], rospy.Time(0), rospy.Duration(2.0))
+        height = transform.transform.translation.z
+        expected = self.profile.optical_in_base(self.profile.pan.initial, self.profile.tilt.initial).position[2]
+        self.assertAlmostEqual(height, expected, delta=0.01)
+        for parent, child in (("map", "odom"), ("odom", "base"), ("base", "base_link"), ("base_link", "head_pan"),
+                              ("head_pan", "head_tilt"), ("head_tilt", "camera"), ("camera", "optical")):
+            self.tf_buffer.lookup_transform(frames[parent], frames[child], rospy.Time(0), rospy.Duration(1.0))
+
+
+if __name__ == "__main__":
+    rostest.rosrun("semantic_map_navigation", "sim_topics", SimTopicsTest, sys.argv)
