@@ -46,7 +46,7 @@
   <exec_depend>python3-pcl</exec_depend>
   <!-- pip-only (no Debian package): installed into the venv by setup.sh from config/pip-requirements.txt -->
   <exec_depend>python3-open3d-pip</exec_depend>
-  <exec_depend>python3-torch-pip</exec_depend>
+  <exec_depend>python3-torch</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
 

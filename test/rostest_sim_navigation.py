@@ -57,7 +57,25 @@ class SimNavigationTest(unittest.TestCase):
         self.assertEqual(state, GoalStatus.ABORTED)
         self.assertIn("blocked", text)
 
-    def test_3_head_command_moves_camera_frame(self):
+    def test_3_back_to_back_goals_preempt_cleanly(self):
+        # Goals arriving while the server reports results once deadlocked the node; send many.
+        spots = [self.world.spot_pose(name) for name in ("table-front-spot", "door-front-spot", "table-front-spot")]
+        states = []
+        for spot in spots:
+            goal = MoveBaseGoal()
+            goal.target_pose.header = messages.header(self.world.frame_id, rospy.get_time())
+            goal.target_pose.pose = messages.pose_to_msg(spot)
+            client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+            client.wait_for_server(rospy.Duration(5.0))
+            client.send_goal(goal)
+            rospy.sleep(0.3)
+            states.append(client)
+        self.assertTrue(states[-1].wait_for_result(rospy.Duration(90.0)), "the node stopped answering")
+        self.assertEqual(states[-1].get_state(), GoalStatus.SUCCEEDED, states[-1].get_goal_status_text())
+        for client in states[:-1]:
+            self.assertIn(client.get_state(), (GoalStatus.PREEMPTED, GoalStatus.RECALLED))
+
+    def test_4_head_command_moves_camera_frame(self):
         frames = self.profile.frames
         before = self.tf_buffer.lookup_transform(frames["base"], frames["optical"], rospy.Time(0), rospy.Duration(1.0))
         publisher = rospy.Publisher(self.profile.head_command_topic, JointTrajectory, queue_size=1, latch=True)
