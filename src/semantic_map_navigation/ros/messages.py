@@ -136,3 +136,51 @@ def occupancy_grid_msg(grid, msg_header):
     msg.info.origin.orientation.w = 1.0
     msg.data = np.where(grid.occupied, 100, 0).astype(np.int8).flatten().tolist()
     return msg
+
+
+def camera_from_info(msg):
+    """CameraModel of a CameraInfo (K only; rectified images have no distortion)."""
+    from semantic_map_navigation.robot_profile import CameraModel
+    k = msg.K
+    if msg.width <= 0 or msg.height <= 0 or k[0] <= 0 or k[4] <= 0:
+        raise ValueError(f"camera_info on frame '{msg.header.frame_id}' has no valid size or K")
+    return CameraModel(msg.width, msg.height, k[0], k[4], k[2], k[5], 0.0, np.inf)
+
+
+def label_boxes_from_msg(msg):
+    """LabelBoxes of a BoundingBoxArray; boxes with NaN or non-positive sizes are skipped."""
+    from semantic_map_navigation.dataset.boxes import LabelBox
+    boxes = []
+    for box in msg.boxes:
+        dimensions = np.array([box.dimensions.x, box.dimensions.y, box.dimensions.z])
+        pose = pose_from_msg(box.pose)
+        if not (np.all(np.isfinite(dimensions)) and np.all(dimensions > 0) and np.all(np.isfinite(pose.position))
+                and np.linalg.norm(pose.orientation) > 1e-6):
+            continue
+        pose.orientation = pose.orientation / np.linalg.norm(pose.orientation)
+        boxes.append(LabelBox(pose, dimensions, int(box.label)))
+    return boxes
+
+
+def pose_from_transform(transform):
+    t, r = transform.transform.translation, transform.transform.rotation
+    return Pose([t.x, t.y, t.z], [r.x, r.y, r.z, r.w])
+
+
+def lookup_pose(buffer, target_frame, source_frame, stamp, timeout=0.0):
+    """Pose of source_frame in target_frame at `stamp` (rospy.Time), or None when TF has none."""
+    import tf2_ros
+    try:
+        transform = buffer.lookup_transform(target_frame, source_frame, stamp, rospy.Duration(timeout))
+    except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+        return None
+    return pose_from_transform(transform)
+
+
+def image_to_bgr(msg):
+    """bgr8 array of a colour Image; raises ValueError naming the encoding for anything else."""
+    if msg.encoding == "bgr8":
+        return image_from_msg(msg)
+    if msg.encoding == "rgb8":
+        return image_from_msg(msg)[..., ::-1].copy()
+    raise ValueError(f"image on frame '{msg.header.frame_id}' has encoding '{msg.encoding}'; bgr8 or rgb8 expected")

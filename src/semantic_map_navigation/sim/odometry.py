@@ -1,7 +1,9 @@
 """Odometry that drifts with distance driven, and a localiser (map -> odom) with a small error.
 
-A robot with localisation (the PR2 with amcl) believes a pose close to the truth: map -> odom is
-re-estimated so that map -> base stays within a slowly wandering error.  A robot without it (the
+A robot with localisation (the PR2 with amcl) believes a pose close to the truth: like amcl, it
+re-estimates map -> odom only after the base has moved (0.2 m or 0.5 rad, amcl's update_min_d and
+update_min_a). Between updates map -> odom holds still, so a standing robot's camera stands still
+in the map too. The error it leaves wanders from update to update.  A robot without it (the
 humanoid) keeps map -> odom where it started, so its walking drift shows in full.
 """
 import numpy as np
@@ -22,6 +24,8 @@ class Odometry:
         self.odom_pose = np.zeros(3)  # base in the odom frame; odom starts at the robot's start
         self.map_to_odom = np.asarray(start_pose, dtype=float).copy()
         self.error = np.zeros(3)  # believed minus true, for the localised robot
+        self.motion_since_update = np.zeros(2)  # metres, radians
+        self.update_distance, self.update_angle = 0.2, 0.5
 
     def update(self, true_pose, body_velocity, dt):
         """Integrate one step of true base-frame motion into the odometry."""
@@ -39,13 +43,15 @@ class Odometry:
         self.odom_pose = np.array([self.odom_pose[0] + c * noisy[0] - s * noisy[1],
                                    self.odom_pose[1] + s * noisy[0] + c * noisy[1],
                                    wrap_angle(self.odom_pose[2] + noisy[2])])
-        if self.profile.localised:
-            self._localise(true_pose, dt)
+        self.motion_since_update += [distance, turn]
+        if self.profile.localised and (self.motion_since_update[0] >= self.update_distance or
+                                       self.motion_since_update[1] >= self.update_angle):
+            self.motion_since_update[:] = 0.0
+            self._localise(true_pose)
 
-    def _localise(self, true_pose, dt, correlation_time=5.0):
+    def _localise(self, true_pose, decay=0.5):
         if self.localisation_error:
             sigma_xy, sigma_yaw = self.profile.localisation_stddev
-            decay = np.exp(-dt / correlation_time)
             spread = np.sqrt(1.0 - decay ** 2)
             self.error = self.error * decay + spread * self.rng.normal(0.0, 1.0, 3) * [sigma_xy, sigma_xy, sigma_yaw]
         believed = np.asarray(true_pose) + self.error
