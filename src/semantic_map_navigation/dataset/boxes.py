@@ -14,8 +14,22 @@ class LabelBox:
 
     def contains(self, points):
         """(N,) bool: which map-frame points (N, 3) lie inside."""
-        local = (points - self.pose.position) @ self.pose.rotation.as_matrix()
-        return np.all(np.abs(local) <= self.dimensions / 2.0, axis=1)
+        points = np.asarray(points, dtype=np.float32)
+        inside = np.zeros(len(points), dtype=bool)
+        inside[self.inside_indices(np.ascontiguousarray(points.T), np.arange(len(points)))] = True
+        return inside
+
+    def inside_indices(self, columns, index):
+        """The entries of `index` whose points lie inside; `columns` is (3, N) x, y, z rows.
+
+        Narrows axis by axis on the box's axis-aligned bounds (one pass over a contiguous column
+        each), then runs the exact oriented test on the few points left."""
+        rotation = self.pose.rotation.as_matrix()
+        reach = np.abs(rotation) @ (self.dimensions / 2.0)
+        for axis in range(3):
+            index = index[np.abs(columns[axis, index] - self.pose.position[axis]) <= reach[axis]]
+        local = (columns[:, index].T - self.pose.position) @ rotation
+        return index[np.all(np.abs(local) <= self.dimensions / 2.0, axis=1)]
 
 
 def world_label_boxes(world, padding_factor=1.2):

@@ -36,12 +36,11 @@ def point_labels(points_map, boxes, options=None):
     labels[~valid] = IGNORE
     claimed = np.zeros(len(points_map), dtype=np.uint8)  # first class whose box holds the point
     ambiguous = np.zeros(len(points_map), dtype=bool)
-    candidates = valid & (points_map[:, 2] >= options.floor_height) if valid.any() else valid
-    index = np.flatnonzero(candidates)
-    subset = points_map[index]
+    with np.errstate(invalid="ignore"):
+        index = np.flatnonzero(valid & (points_map[:, 2] >= options.floor_height))
+    columns = np.ascontiguousarray(points_map.T, dtype=np.float32)
     for box in boxes:
-        inside = box.contains(subset)
-        hit = index[inside]
+        hit = box.inside_indices(columns, index)
         ambiguous[hit] |= (claimed[hit] != 0) & (claimed[hit] != box.label)
         claimed[hit] = np.where(claimed[hit] == 0, box.label, claimed[hit])
     labels[claimed > 0] = claimed[claimed > 0]
@@ -98,7 +97,13 @@ def label_frame(points_optical, camera_pose, boxes, camera, options=None):
     `camera_pose` the optical frame's pose in the map."""
     options = options or LabellerOptions()
     points = points_optical.reshape(-1, 3)
-    labels = point_labels(camera_pose.transform_points(points), boxes, options)
+    rotation = camera_pose.rotation.as_matrix().astype(np.float32)
+    points_map = points.astype(np.float32) @ rotation.T + camera_pose.position.astype(np.float32)
+    labels = point_labels(points_map, boxes, options)
+    if points_optical.shape[:2] == (camera.height, camera.width):
+        # An organized cloud registered to this image: each point already sits on its own pixel.
+        image = labels.reshape(camera.height, camera.width)
+        return fill_holes(image, options.fill_radius) if options.fill_radius > 0 else image
     return project_labels(points, labels, camera, options.fill_radius)
 
 
