@@ -132,15 +132,15 @@ def test_writer_interrupted_mid_frame_leaves_no_frame(tmp_path, monkeypatch):
     classes = ["background", "refrigerator"]
     writer = DatasetWriter(str(tmp_path), classes)
     import semantic_map_navigation.dataset.writer as writer_module
-    real_savez = np.savez_compressed
+    real_save = np.save
 
     def killed(*args, **kwargs):
         raise KeyboardInterrupt  # the run is killed while writing depth
 
-    monkeypatch.setattr(writer_module.np, "savez_compressed", killed)
+    monkeypatch.setattr(writer_module.np, "save", killed)
     with pytest.raises(KeyboardInterrupt):
         writer.write(100, *frame_arrays(), {})
-    monkeypatch.setattr(writer_module.np, "savez_compressed", real_savez)
+    monkeypatch.setattr(writer_module.np, "save", real_save)
     assert any(name.startswith(".tmp-") for name in os.listdir(tmp_path))  # half-written, hidden
     resumed = DatasetWriter(str(tmp_path), classes)
     assert not any(name.startswith(".tmp-") for name in os.listdir(tmp_path))

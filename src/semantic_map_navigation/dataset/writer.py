@@ -6,7 +6,7 @@
         image.png               BGR as captured
         label.png               uint8 labels (0 background, 255 ignore)
         label_viz.png           labels over the image, for people
-        depth.npz               float32 metres, NaN where no reading ('depth')
+        depth.npy               float32 metres, NaN where no reading (uncompressed: lossless and fast)
         info.yaml               intrinsics, camera pose in the map, frame ids, stamp, classes present
         gt_label.png            (simulator only) true labels, for grading
 
@@ -26,8 +26,9 @@ import yaml
 from .labeller import IGNORE
 
 DATASET_FILE = "dataset.yaml"
-FRAME_FILES = ("image.png", "label.png", "label_viz.png", "depth.npz", "info.yaml")
+FRAME_FILES = ("image.png", "label.png", "label_viz.png", "depth.npy", "info.yaml")
 _TMP_PREFIX = ".tmp-"
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml when present: several times faster
 
 
 class DatasetError(RuntimeError):
@@ -54,7 +55,7 @@ def _write_yaml(path, data):
     directory = os.path.dirname(path)
     handle, temporary = tempfile.mkstemp(prefix=_TMP_PREFIX, dir=directory)
     with os.fdopen(handle, "w") as stream:
-        yaml.safe_dump(data, stream, sort_keys=False)
+        yaml.dump(data, stream, Dumper=_DUMPER, sort_keys=False)
     os.replace(temporary, path)
 
 
@@ -110,11 +111,11 @@ class DatasetWriter:
             _imwrite(os.path.join(temporary, "image.png"), bgr)
             _imwrite(os.path.join(temporary, "label.png"), labels)
             _imwrite(os.path.join(temporary, "label_viz.png"), label_overlay(bgr, labels, len(self.class_names)))
-            np.savez_compressed(os.path.join(temporary, "depth.npz"), depth=depth.astype(np.float32))
+            np.save(os.path.join(temporary, "depth.npy"), depth.astype(np.float32))
             if gt_labels is not None:
                 _imwrite(os.path.join(temporary, "gt_label.png"), gt_labels)
             with open(os.path.join(temporary, "info.yaml"), "w") as stream:
-                yaml.safe_dump(info, stream, sort_keys=False)
+                yaml.dump(info, stream, Dumper=_DUMPER, sort_keys=False)
             os.rename(temporary, os.path.join(self.directory, name))
         except OSError as error:
             shutil.rmtree(temporary, ignore_errors=True)

@@ -67,6 +67,21 @@ def read_headers(bag, topics):
     return out
 
 
+def read_around(bag, topics, stamps_ns, slop, latency=1.0):
+    """Raw messages of `topics` recorded near the given header stamps, reading only those parts of
+    the bag (its index finds them).  A message is recorded after its stamp, by up to `latency` s."""
+    windows = []
+    for stamp in stamps_ns:
+        start, end = stamp / 1e9 - slop - 0.05, stamp / 1e9 + slop + latency
+        if windows and start <= windows[-1][1]:
+            windows[-1][1] = max(windows[-1][1], end)
+        else:
+            windows.append([start, end])
+    for start, end in windows:
+        yield from bag.read_messages(topics=topics, start_time=rospy.Time.from_sec(max(start, 0.0)),
+                                     end_time=rospy.Time.from_sec(end), raw=True)
+
+
 def deserialise(raw):
     message_class = raw[4]
     msg = message_class()
