@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Milliseconds per VGA frame of the localisation chain and of each stage, on sim frames with
+their true labels; in the same run, python3-pcl Euclidean clustering of the full clouds (no
+downsampling) and Open3D's cluster_dbscan on the same points, as ratios; and the box accuracy of
+the chain against full-resolution clustering.
+
+Run: ./with_env.sh python3 bench/bench_localisation.py [--frames 30]"""
+import argparse
+import os
+import time
+
+import numpy as np
+
+from semantic_map_navigation.localisation.clustering import dbscan_clusters, euclidean_clusters
+from semantic_map_navigation.localisation.completion import class_shapes
+from semantic_map_navigation.localisation.evaluation import camera_poses, evaluate, summary_rows
+from semantic_map_navigation.localisation.indices import label_indices
+from semantic_map_navigation.localisation.pipeline import Localiser, LocaliserOptions
+from semantic_map_navigation.robot_profile import load_profile
+from semantic_map_navigation.sim.render import Renderer, depth_to_points
+from semantic_map_navigation.world import load_world
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--world", default=os.path.join(ROOT, "worlds", "room73b2_rearranged.yaml"))
+    args = parser.parse_args()
+    world, annotated = load_world(args.world), load_world(os.path.join(ROOT, "worlds", "room73b2.yaml"))
+    profile = load_profile("pr2")
+    camera = profile.camera
+    renderer, rng = Renderer(world, camera), np.random.default_rng(0)
+    frames = []
+    for pose in camera_poses(world, profile, args.frames, 3):
+        frame = renderer.render(pose, rng)
+        frames.append((frame.labels, depth_to_points(frame.depth, camera), pose))
+    shapes = class_shapes(annotated)
+    chain = Localiser(shapes, LocaliserOptions(), len(annotated.classes))
+    stages, totals = {}, []
+    for labels, points, pose in frames:
+        start = time.perf_counter()
+        result = chain.process(labels, points, pose)
+        totals.append((time.perf_counter() - start) * 1000)
+        for key, value in result.timings.items():
+            stages.setdefault(key, []).append(value)
+    print(f"chain at 640x480 over {len(frames)} frames: {np.mean(totals):.1f} ms/frame "
+          f"({1000 / np.mean(totals):.0f} Hz); stages: " +
+          ", ".join(f"{k} {np.mean(v):.1f}" for k, v in stages.items()))
+
+    pcl_ms, o3d_ms, points_count = [], [], []
+    for labels, points, pose in frames[: min(10, len(frames))]:
+        flat = points.reshape(-1, 3)
+        finite = np.flatnonzero(np.all(np.isfinite(flat), axis=1))
+        for _, index in label_indices(labels.reshape(-1)[finite], 0, (255,)).items():
+            class_points = pose.transform_points(flat[finite[index]])
+            points_count.append(len(class_points))
+            start = time.perf_counter()
+            euclidean_clusters(class_points, 0.1, 10, 10 ** 7)
+            pcl_ms.append((time.perf_counter() - start) * 1000)
+            start = time.perf_counter()
+            dbscan_clusters(class_points, 0.1, 10, 10 ** 7)
+            o3d_ms.append((time.perf_counter() - start) * 1000)
+    chain_cluster = np.mean(stages["clustering"])
+    print(f"full-resolution clustering of the same frames' class clouds ({np.mean(points_count):.0f} points "
+          f"per class on average): python3-pcl {np.sum(pcl_ms) / len(frames[:10]):.1f} ms/frame, "
+          f"Open3D cluster_dbscan {np.sum(o3d_ms) / len(frames[:10]):.1f} ms/frame; "
+          f"chain clustering {chain_cluster:.1f} ms/frame, "
+          f"i.e. pcl-full / chain {np.sum(pcl_ms) / len(frames[:10]) / chain_cluster:.1f}x, "
+          f"open3d / pcl {np.sum(o3d_ms) / np.sum(pcl_ms):.2f}x")
+
+    for title, options in (("chain (stride 4, voxel clustering)", LocaliserOptions()),
+                           ("full resolution, every point clustered",
+                            LocaliserOptions(downsample="none", cluster_leaf=0.0))):
+        errors, _ = evaluate(Localiser(shapes, options, len(annotated.classes)), world, profile, camera,
+                             frames=min(args.frames, 20), seed=5)
+        row = [r for r in summary_rows(errors) if r[0] == "all"][0]
+        print(f"accuracy, {title}: centre median {row[3] * 100:.1f} cm, p90 {row[4] * 100:.1f} cm; "
+              f"yaw median {row[5]:.1f} deg, p90 {row[6]:.1f} deg ({row[1]} objects)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,14 @@
+<launch>
+  <!-- FCN segmentation of the head camera (drop-in for jsk_perception's fcn_object_segmentation.py). -->
+  <arg name="input" default="/kinect_head/rgb/image_rect_color"/>
+  <arg name="model_file" default="$(find semantic_map_navigation)/models/compact_room73b2.pt"/>
+  <arg name="gpu" default="-1"/>
+  <arg name="scale" default="1.0"/>
+  <node name="fcn_object_segmentation" pkg="semantic_map_navigation" type="fcn_object_segmentation" output="screen">
+    <remap from="~input" to="$(arg input)"/>
+    <param name="model_file" value="$(arg model_file)"/>
+    <param name="gpu" value="$(arg gpu)"/>
+    <param name="scale" value="$(arg scale)"/>
+    <rosparam param="target_names">[background, refrigerator, table, drawer, door]</rosparam>
+  </node>
+</launch>

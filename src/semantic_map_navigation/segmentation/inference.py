@@ -1,0 +1,49 @@
+"""Labels for images from a checkpoint, as the segmentation node and the evaluation CLI use them."""
+import cv2
+import numpy as np
+import torch
+
+from .checkpoint import CheckpointError, load_checkpoint
+from .data import normalise
+
+
+class Segmenter:
+    def __init__(self, model, state, device="cpu"):
+        self.model, self.state, self.device = model, state, torch.device(device)
+        self.class_names = state["class_names"]
+        self.mean = state["normalisation"]["mean_bgr"]
+        self.std = state["normalisation"]["std_bgr"]
+
+    @classmethod
+    def from_checkpoint(cls, path, device="cpu", target_names=None, model_name=None):
+        """Raises CheckpointError when target_names or model_name disagree with the checkpoint."""
+        model, state = load_checkpoint(path, device)
+        if target_names is not None and list(target_names) != state["class_names"]:
+            raise CheckpointError(f"{path}: trained for classes {state['class_names']}, "
+                                  f"not {list(target_names)} (~target_names)")
+        if model_name and model_name != state["model_name"]:
+            raise CheckpointError(f"{path}: holds a '{state['model_name']}' model, not '{model_name}' (~model_name)")
+        return cls(model, state, device)
+
+    def probabilities(self, bgr, scale=1.0):
+        """(H, W, classes) float32 softmax at the image's own size; `scale` < 1 runs the network on
+        a smaller copy for speed."""
+        height, width = bgr.shape[:2]
+        image = bgr if scale == 1.0 else cv2.resize(bgr, (max(1, int(width * scale)), max(1, int(height * scale))),
+                                                    interpolation=cv2.INTER_AREA)
+        tensor = torch.from_numpy(normalise(image, self.mean, self.std))[None].to(self.device)
+        with torch.no_grad():
+            logits = self.model(tensor)
+            if scale != 1.0:
+                logits = torch.nn.functional.interpolate(logits, size=(height, width), mode="bilinear",
+                                                         align_corners=False)
+            proba = torch.softmax(logits, dim=1)[0].permute(1, 2, 0)
+        return proba.cpu().numpy().astype(np.float32)
+
+    def predict(self, bgr, scale=1.0, bg_label=0, proba_threshold=0.0):
+        """(H, W) int32 labels; pixels whose best probability is under proba_threshold get bg_label."""
+        proba = self.probabilities(bgr, scale)
+        labels = proba.argmax(axis=-1).astype(np.int32)
+        if proba_threshold > 0.0:
+            labels[proba.max(axis=-1) < proba_threshold] = bg_label
+        return labels

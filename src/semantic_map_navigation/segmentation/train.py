@@ -1,0 +1,182 @@
+"""Training loop: Adam, gradient clipping by total L2 norm, evaluation and checkpoints every
+`interval` iterations, the best checkpoint kept by validation mean IU, resumable, with a CSV log
+and a learning-curve plot (the paper's Fig. 5).  Runs on CUDA when present, else the CPU, and
+under torchrun with DistributedDataParallel (gloo on CPU, nccl on GPUs)."""
+import csv
+import os
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+import torch.distributed as dist
+from torch.nn import functional as F
+from tqdm import tqdm
+
+from .checkpoint import load_checkpoint, save_checkpoint
+from .data import IGNORE, Augmenter, batch
+from .metrics import confusion_histogram, label_accuracy_score
+from .models import make_model
+
+LOG_FIELDS = ["iteration", "split", "loss", "acc", "acc_cls", "mean_iu", "fwavacc", "seconds"]
+
+
+@dataclass
+class TrainOptions:
+    model: str = "compact"
+    iterations: int = 5000
+    interval: int = 100  # evaluate and checkpoint every this many iterations
+    batch_size: int = 1
+    lr: float = 1e-5  # the paper's Adam alpha for the VGG16 models
+    beta1: float = 0.9
+    weight_decay: float = 0.0  # the paper's 5e-4 is an option
+    clip_norm: float = 5.0  # total L2 norm of the gradients
+    flip: bool = True
+    jitter: float = 0.15
+    seed: int = 0
+    initial_weights: str = ""  # a local VGG16 state dict for the fcn models
+
+
+def clip_gradients(model, max_norm):
+    """Scale all gradients together so their total L2 norm is at most max_norm; returns the norm before."""
+    return float(torch.nn.utils.clip_grad_norm_(model.parameters(), max_norm))
+
+
+def device_for(rank=0):
+    return torch.device(f"cuda:{rank % torch.cuda.device_count()}") if torch.cuda.is_available() else torch.device("cpu")
+
+
+def evaluate(model, frames, class_count, device, batch_size=4):
+    """Mean loss and label_accuracy_score over frames."""
+    model.eval()
+    histogram = np.zeros((class_count, class_count), dtype=np.int64)
+    losses = []
+    with torch.no_grad():
+        for start in range(0, len(frames), batch_size):
+            images, labels = batch(frames, range(start, min(start + batch_size, len(frames))))
+            images, labels = images.to(device), labels.to(device)
+            logits = model(images)
+            losses.append(float(F.cross_entropy(logits, labels, ignore_index=IGNORE)))
+            prediction = logits.argmax(1).cpu().numpy()
+            truth = labels.cpu().numpy()
+            histogram += confusion_histogram(np.where(truth == IGNORE, -1, truth), prediction, class_count)
+    model.train()
+    return float(np.mean(losses)), label_accuracy_score(histogram)
+
+
+def plot_log(csv_path, png_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = list(csv.DictReader(open(csv_path)))
+    figure, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    for split, style in (("train", "-"), ("val", "o-")):
+        chosen = [r for r in rows if r["split"] == split]
+        if not chosen:
+            continue
+        x = [int(r["iteration"]) for r in chosen]
+        for axis, key in zip(axes, ("loss", "acc", "mean_iu")):
+            axis.plot(x, [float(r[key]) for r in chosen], style, label=split, markersize=3)
+            axis.set_title(key)
+            axis.set_xlabel("iteration")
+    axes[0].legend()
+    figure.tight_layout()
+    figure.savefig(png_path, dpi=80)
+    plt.close(figure)
+
+
+class Trainer:
+    def __init__(self, options, train_frames, val_frames, class_names, output_dir, resume=False, progress=True):
+        self.options = options
+        self.train_frames, self.val_frames = train_frames, val_frames
+        self.class_names = list(class_names)
+        self.output_dir = output_dir
+        self.distributed = dist.is_available() and dist.is_initialized()
+        self.rank = dist.get_rank() if self.distributed else 0
+        self.world_size = dist.get_world_size() if self.distributed else 1
+        self.device = device_for(self.rank)
+        torch.manual_seed(options.seed)
+        kwargs = {"initial_weights": options.initial_weights} if options.model.startswith("fcn") and options.initial_weights else {}
+        self.model = make_model(options.model, len(self.class_names), **kwargs).to(self.device)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=options.lr, betas=(options.beta1, 0.999),
+                                          weight_decay=options.weight_decay)
+        self.iteration, self.best_mean_iu = 0, -1.0
+        self.last_path = os.path.join(output_dir, "last.pt")
+        self.best_path = os.path.join(output_dir, "best.pt")
+        self.log_path = os.path.join(output_dir, "log.csv")
+        if resume and os.path.exists(self.last_path):
+            _, state = load_checkpoint(self.last_path)
+            self.model.load_state_dict(state["state_dict"])
+            self.optimizer.load_state_dict(state["optimizer"])
+            self.iteration, self.best_mean_iu = state["iteration"], state["best_mean_iu"]
+        self.network = self.model
+        if self.distributed:
+            self.network = torch.nn.parallel.DistributedDataParallel(
+                self.model, device_ids=[self.device.index] if self.device.type == "cuda" else None)
+        self.augment = Augmenter(options.flip, options.jitter, seed=options.seed + self.rank)
+        self.progress = progress and self.rank == 0
+        self.last_gradient_norm = float("nan")
+
+    def log(self, row):
+        if self.rank != 0:
+            return
+        new = not os.path.exists(self.log_path)
+        with open(self.log_path, "a", newline="") as stream:
+            writer = csv.DictWriter(stream, fieldnames=LOG_FIELDS)
+            if new:
+                writer.writeheader()
+            writer.writerow(row)
+
+    def step(self, rng):
+        # Each process draws its own random batch; DDP averages their gradients.
+        indices = rng.choice(len(self.train_frames), self.options.batch_size)
+        images, labels = batch(self.train_frames, indices, self.augment)
+        images, labels = images.to(self.device), labels.to(self.device)
+        logits = self.network(images)
+        loss = F.cross_entropy(logits, labels, ignore_index=IGNORE)
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        self.last_gradient_norm = clip_gradients(self.model, self.options.clip_norm)
+        self.optimizer.step()
+        prediction = logits.argmax(1).detach().cpu().numpy()
+        truth = labels.cpu().numpy()
+        histogram = confusion_histogram(np.where(truth == IGNORE, -1, truth), prediction, len(self.class_names))
+        return loss.item(), histogram
+
+    def save(self, path, with_optimizer=True):
+        """last.pt keeps the optimizer for --resume; best.pt is what inference ships, without it."""
+        extra = {"iteration": self.iteration, "best_mean_iu": self.best_mean_iu}
+        if with_optimizer:
+            extra["optimizer"] = self.optimizer.state_dict()
+        save_checkpoint(path, self.model, self.options.model, self.class_names, asdict(self.options), extra=extra)
+
+    def run(self):
+        options = self.options
+        rng = np.random.default_rng(options.seed * 1000 + self.rank + self.iteration)
+        losses, histogram = [], np.zeros((len(self.class_names),) * 2, dtype=np.int64)
+        start = time.perf_counter()
+        bar = tqdm(total=options.iterations, initial=self.iteration, desc="training", disable=not self.progress)
+        while self.iteration < options.iterations:
+            loss, step_histogram = self.step(rng)
+            losses.append(loss)
+            histogram += step_histogram
+            self.iteration += 1
+            bar.update()
+            if self.iteration % options.interval == 0 or self.iteration == options.iterations:
+                seconds = time.perf_counter() - start
+                self.log(dict(zip(LOG_FIELDS, [self.iteration, "train", np.mean(losses),
+                                               *label_accuracy_score(histogram), round(seconds, 2)])))
+                losses, histogram = [], np.zeros_like(histogram)
+                if self.rank == 0:
+                    val_loss, scores = evaluate(self.model, self.val_frames, len(self.class_names), self.device)
+                    self.log(dict(zip(LOG_FIELDS, [self.iteration, "val", val_loss, *scores, round(seconds, 2)])))
+                    bar.set_postfix(val_mean_iu=f"{scores[2]:.3f}")
+                    if scores[2] > self.best_mean_iu:
+                        self.best_mean_iu = scores[2]
+                        self.save(self.best_path, with_optimizer=False)
+                    self.save(self.last_path)
+                    plot_log(self.log_path, os.path.join(self.output_dir, "learning_curve.png"))
+                if self.distributed:
+                    dist.barrier()
+        bar.close()
+        return self.best_mean_iu
