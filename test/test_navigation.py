@@ -103,6 +103,15 @@ def test_base_reaches_spot_within_tolerance_of_its_belief(room, robot):
     assert sim.grid.clearance_at(sim.true_pose[None, :2])[0] > 0.2
 
 
+def test_turning_on_the_spot(room):
+    sim = Simulator(room, load_profile("pr2"), SimConfig(width=80, height=60))
+    start = sim.believed_pose()
+    goal = run_to_goal(sim, [start[0], start[1], start[2] + 1.5])
+    assert goal.status == "succeeded", goal.text
+    path = plan_path(sim.grid, start[:2], start[:2] + 0.01, 0.33)
+    assert len(path) == 2
+
+
 def test_velocity_and_acceleration_limits_hold(room):
     profile = load_profile("pr2")
     sim = Simulator(room, profile, SimConfig(width=80, height=60, odometry_drift=False))

@@ -51,6 +51,16 @@ def image_msg(array, encoding, msg_header):
     return msg
 
 
+def float_image_msg(array, msg_header):
+    """32FC<n> Image of an (H, W, n) array; cv_bridge knows no OpenCV type past four channels."""
+    from sensor_msgs.msg import Image
+    array = np.ascontiguousarray(array, dtype="<f4")
+    height, width = array.shape[:2]
+    channels = 1 if array.ndim == 2 else array.shape[2]
+    return Image(header=msg_header, height=height, width=width, encoding=f"32FC{channels}", is_bigendian=0,
+                 step=width * 4 * channels, data=array.tobytes())
+
+
 def image_from_msg(msg, encoding="passthrough"):
     return _BRIDGE.imgmsg_to_cv2(msg, desired_encoding=encoding)
 

@@ -97,6 +97,8 @@ class BaseDrive:
 
     def _lookahead_point(self, position):
         path = self.goal.path
+        if len(path) < 2:
+            return path[-1]
         # Nearest segment, then walk `lookahead` metres further along the path.
         starts, ends = path[:-1], path[1:]
         seg = ends - starts

@@ -42,6 +42,8 @@ def plan_path(grid, start_xy, goal_xy, radius):
         near = np.hypot(rows - start[0], cols - start[1]) * grid.resolution <= radius
         free = free | (near & (grid.clearance >= grid.clearance[start]))
 
+    if start == goal:  # e.g. turning on the spot
+        return np.array([start_xy, goal_xy])
     goal_arr = np.array(goal)
     best = {start: 0.0}
     came_from = {}
