@@ -26,6 +26,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--full-frames", type=int, default=3,
+                        help="frames for the full-resolution comparisons (seconds each)")
     parser.add_argument("--world", default=os.path.join(ROOT, "worlds", "room73b2_rearranged.yaml"))
     args = parser.parse_args()
     world, annotated = load_world(args.world), load_world(os.path.join(ROOT, "worlds", "room73b2.yaml"))
@@ -50,7 +52,8 @@ def main():
           ", ".join(f"{k} {np.mean(v):.1f}" for k, v in stages.items()))
 
     pcl_ms, o3d_ms, points_count = [], [], []
-    for labels, points, pose in frames[: min(10, len(frames))]:
+    full = frames[: min(args.full_frames, len(frames))]
+    for labels, points, pose in full:
         flat = points.reshape(-1, 3)
         finite = np.flatnonzero(np.all(np.isfinite(flat), axis=1))
         for _, index in label_indices(labels.reshape(-1)[finite], 0, (255,)).items():
@@ -64,17 +67,17 @@ def main():
             o3d_ms.append((time.perf_counter() - start) * 1000)
     chain_cluster = np.mean(stages["clustering"])
     print(f"full-resolution clustering of the same frames' class clouds ({np.mean(points_count):.0f} points "
-          f"per class on average): python3-pcl {np.sum(pcl_ms) / len(frames[:10]):.1f} ms/frame, "
-          f"Open3D cluster_dbscan {np.sum(o3d_ms) / len(frames[:10]):.1f} ms/frame; "
+          f"per class on average): python3-pcl {np.sum(pcl_ms) / len(full):.1f} ms/frame, "
+          f"Open3D cluster_dbscan {np.sum(o3d_ms) / len(full):.1f} ms/frame; "
           f"chain clustering {chain_cluster:.1f} ms/frame, "
-          f"i.e. pcl-full / chain {np.sum(pcl_ms) / len(frames[:10]) / chain_cluster:.1f}x, "
+          f"i.e. pcl-full / chain {np.sum(pcl_ms) / len(full) / chain_cluster:.0f}x, "
           f"open3d / pcl {np.sum(o3d_ms) / np.sum(pcl_ms):.2f}x")
 
     for title, options in (("chain (stride 4, voxel clustering)", LocaliserOptions()),
                            ("full resolution, every point clustered",
                             LocaliserOptions(downsample="none", cluster_leaf=0.0))):
         errors, _ = evaluate(Localiser(shapes, options, len(annotated.classes)), world, profile, camera,
-                             frames=min(args.frames, 20), seed=5)
+                             frames=2 * args.full_frames, seed=5)
         row = [r for r in summary_rows(errors) if r[0] == "all"][0]
         print(f"accuracy, {title}: centre median {row[3] * 100:.1f} cm, p90 {row[4] * 100:.1f} cm; "
               f"yaw median {row[5]:.1f} deg, p90 {row[6]:.1f} deg ({row[1]} objects)")
