@@ -19,7 +19,8 @@ from semantic_map_navigation.dataset.boxes import world_label_boxes  # noqa: E40
 from semantic_map_navigation.dataset.labeller import box_projection_labels, label_frame  # noqa: E402
 from semantic_map_navigation.geometry import Pose  # noqa: E402
 from semantic_map_navigation.robot_profile import load_profile  # noqa: E402
-from semantic_map_navigation.sim.render import Renderer, depth_to_points  # noqa: E402
+from semantic_map_navigation.sim.render import Renderer  # noqa: E402
+from semantic_map_navigation.camera_geometry import depth_to_points  # noqa: E402
 from semantic_map_navigation.world import load_world  # noqa: E402
 
 

@@ -17,7 +17,8 @@ from semantic_map_navigation.localisation.evaluation import camera_poses, evalua
 from semantic_map_navigation.localisation.indices import label_indices
 from semantic_map_navigation.localisation.pipeline import Localiser, LocaliserOptions
 from semantic_map_navigation.robot_profile import load_profile
-from semantic_map_navigation.sim.render import Renderer, depth_to_points
+from semantic_map_navigation.sim.render import Renderer
+from semantic_map_navigation.camera_geometry import depth_to_points
 from semantic_map_navigation.world import load_world
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

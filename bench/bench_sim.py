@@ -18,7 +18,8 @@ except ImportError:
 
 from semantic_map_navigation.geometry import Pose  # noqa: E402
 from semantic_map_navigation.robot_profile import load_profile  # noqa: E402
-from semantic_map_navigation.sim.render import Renderer, depth_to_points  # noqa: E402
+from semantic_map_navigation.sim.render import Renderer  # noqa: E402
+from semantic_map_navigation.camera_geometry import depth_to_points  # noqa: E402
 from semantic_map_navigation.sim.simulator import SimConfig, Simulator  # noqa: E402
 from semantic_map_navigation.world import load_world  # noqa: E402
 

@@ -2,8 +2,6 @@ import os
 
 import numpy as np
 import pytest
-import yaml
-from scipy.spatial.transform import Rotation
 
 from semantic_map_navigation.dataset.boxes import LabelBox, world_label_boxes
 from semantic_map_navigation.dataset.frame_filter import DUPLICATE, KEEP, MOVING, FilterOptions, FrameFilter
@@ -13,8 +11,10 @@ from semantic_map_navigation.dataset.quality import grade
 from semantic_map_navigation.dataset.voc import export_voc, split_frames
 from semantic_map_navigation.dataset.writer import DatasetError, DatasetWriter, read_dataset
 from semantic_map_navigation.geometry import Pose
-from semantic_map_navigation.robot_profile import OPTICAL_IN_CAMERA, CameraModel, load_profile
-from semantic_map_navigation.sim.render import Renderer, depth_to_points
+from semantic_map_navigation.robot_profile import CameraModel, load_profile
+from semantic_map_navigation.sim.render import Renderer
+
+from semantic_map_navigation.camera_geometry import depth_to_points
 
 CAMERA = CameraModel(8, 6, 10.0, 10.0, 3.5, 2.5, 0.1, 10.0)
 

@@ -8,7 +8,8 @@ from semantic_map_navigation.localisation.completion import ClassShape, class_sh
 from semantic_map_navigation.localisation.indices import label_indices
 from semantic_map_navigation.localisation.pipeline import Localiser, LocaliserOptions
 from semantic_map_navigation.robot_profile import OPTICAL_IN_CAMERA, CameraModel
-from semantic_map_navigation.sim.render import Renderer, depth_to_points
+from semantic_map_navigation.sim.render import Renderer
+from semantic_map_navigation.camera_geometry import depth_to_points
 from semantic_map_navigation.world import world_from_dict
 
 CAMERA = CameraModel(320, 240, 262.5, 262.5, 159.5, 119.5, 0.3, 8.0)

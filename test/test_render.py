@@ -4,7 +4,8 @@ import pytest
 from semantic_map_navigation.geometry import Pose
 from semantic_map_navigation.robot_profile import CameraModel, OPTICAL_IN_CAMERA, load_profile
 from semantic_map_navigation.sim.depth_noise import DepthNoise, apply_depth_noise
-from semantic_map_navigation.sim.render import Renderer, depth_to_points, motion_blur
+from semantic_map_navigation.sim.render import Renderer, motion_blur
+from semantic_map_navigation.camera_geometry import depth_to_points
 from semantic_map_navigation.world import world_from_dict
 
 CAMERA = CameraModel(160, 120, 100.0, 100.0, 79.5, 59.5, 0.3, 10.0)

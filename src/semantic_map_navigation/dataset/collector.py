@@ -9,6 +9,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from ..camera_geometry import project_to_pixels
 from .frame_filter import KEEP, FrameFilter
 from .labeller import IGNORE, LabellerOptions, box_projection_labels, label_frame
 
@@ -31,14 +32,9 @@ class FrameInputError(ValueError):
 
 def project_depth(points, camera):
     """Depth image of `camera` from points in its optical frame; nearest point per pixel, NaN elsewhere."""
-    points = points.reshape(-1, 3)
-    z = points[:, 2]
-    ok = np.isfinite(z) & (z > 1e-6)
-    u = np.round(points[ok, 0] / z[ok] * camera.fx + camera.cx).astype(np.int64)
-    v = np.round(points[ok, 1] / z[ok] * camera.fy + camera.cy).astype(np.int64)
-    inside = (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
+    _, pixel, z = project_to_pixels(points.reshape(-1, 3), camera)
     depth = np.full(camera.width * camera.height, np.inf, dtype=np.float32)
-    np.minimum.at(depth, (v * camera.width + u)[inside], z[ok][inside].astype(np.float32))
+    np.minimum.at(depth, pixel, z.astype(np.float32))
     depth[~np.isfinite(depth)] = np.nan
     return depth.reshape(camera.height, camera.width)
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..camera_geometry import pixel_rays, project_to_pixels
+
 IGNORE = 255
 
 
@@ -54,20 +56,12 @@ def project_labels(points_camera, labels, camera, fill_radius=2):
 
     Nearest point wins per pixel (a z-buffer by sorting); unlabelled holes are filled from the
     nearest labelled pixel within fill_radius; what stays empty is IGNORE."""
-    height, width = camera.height, camera.width
-    image = np.full(height * width, IGNORE, dtype=np.uint8)
-    z = points_camera[:, 2]
-    ok = np.isfinite(z) & (z > 1e-6)
-    u = np.round(points_camera[ok, 0] / z[ok] * camera.fx + camera.cx).astype(np.int64)
-    v = np.round(points_camera[ok, 1] / z[ok] * camera.fy + camera.cy).astype(np.int64)
-    inside = (u >= 0) & (u < width) & (v >= 0) & (v < height)
-    pixel = (v * width + u)[inside]
-    depth = z[ok][inside]
-    point_label = labels[ok][inside]
+    image = np.full(camera.height * camera.width, IGNORE, dtype=np.uint8)
+    chosen, pixel, depth = project_to_pixels(points_camera, camera)
     # Far to near, so that the last write per pixel (numpy keeps the last) is the nearest point.
     order = np.argsort(-depth, kind="stable")
-    image[pixel[order]] = point_label[order]
-    image = image.reshape(height, width)
+    image[pixel[order]] = labels[chosen][order]
+    image = image.reshape(camera.height, camera.width)
     if fill_radius > 0:
         image = fill_holes(image, fill_radius)
     return image
@@ -109,11 +103,9 @@ def label_frame(points_optical, camera_pose, boxes, camera, options=None):
 
 def box_projection_labels(camera_pose, boxes, camera):
     """The naive label image: every box drawn whole, nearest box in front; background elsewhere."""
-    u, v = np.meshgrid(np.arange(camera.width), np.arange(camera.height))
-    rays = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones(u.shape)], -1).reshape(-1, 3)
-    directions = rays @ camera_pose.rotation.as_matrix().T
-    nearest = np.full(len(rays), np.inf)
-    labels = np.zeros(len(rays), dtype=np.uint8)
+    directions = pixel_rays(camera).reshape(-1, 3) @ camera_pose.rotation.as_matrix().T
+    nearest = np.full(len(directions), np.inf)
+    labels = np.zeros(len(directions), dtype=np.uint8)
     for box in boxes:
         axes = box.pose.rotation.as_matrix()
         origin = (camera_pose.position - box.pose.position) @ axes

@@ -5,7 +5,10 @@ import numpy as np
 
 from ..coverage import coverage_waypoints
 from ..geometry import Pose, wrap_angle
-from ..sim.render import Renderer, depth_to_points
+from ..sim.render import Renderer
+
+
+from ..camera_geometry import depth_to_points
 
 
 @dataclass

@@ -90,7 +90,7 @@ def deserialise(raw):
 
 
 def depth_points(depth, camera):
-    from semantic_map_navigation.sim.render import depth_to_points
+    from semantic_map_navigation.camera_geometry import depth_to_points
     if depth.shape != (camera.height, camera.width):
         raise ValueError(f"depth image is {depth.shape[1]}x{depth.shape[0]}, its camera_info {camera.width}x{camera.height}")
     return depth_to_points(np.asarray(depth, dtype=np.float32), camera)

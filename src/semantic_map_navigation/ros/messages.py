@@ -1,4 +1,6 @@
 """numpy and core types <-> ROS messages."""
+import copy
+
 import numpy as np
 import rospy
 from cv_bridge import CvBridge
@@ -136,6 +138,22 @@ def world_markers(world, boxes, msg_header, namespace="world"):
         marker.color.r, marker.color.g, marker.color.b, marker.color.a = float(color[0]), float(color[1]), float(color[2]), 1.0
         markers.markers.append(marker)
     return markers
+
+
+def box_markers(boxes, texts, rgba, msg_header):
+    """A translucent cube and a text label per box of a BoundingBoxArray, replacing older markers."""
+    out = MarkerArray(markers=[Marker(header=msg_header, action=Marker.DELETEALL)])
+    for index, (box, text) in enumerate(zip(boxes.boxes, texts)):
+        cube = Marker(header=msg_header, ns="boxes", id=index, type=Marker.CUBE, action=Marker.ADD, pose=box.pose,
+                      scale=box.dimensions)
+        cube.color.r, cube.color.g, cube.color.b, cube.color.a = rgba
+        label = Marker(header=msg_header, ns="labels", id=index, type=Marker.TEXT_VIEW_FACING, action=Marker.ADD,
+                       pose=copy.deepcopy(box.pose), text=text)
+        label.pose.position.z += box.dimensions.z / 2 + 0.15
+        label.scale.z = 0.15
+        label.color.r = label.color.g = label.color.b = label.color.a = 1.0
+        out.markers += [cube, label]
+    return out
 
 
 def occupancy_grid_msg(grid, msg_header):

@@ -3,6 +3,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..camera_geometry import pixel_rays
 from ..world import TEXTURE_KINDS
 from .depth_noise import DepthNoise, apply_depth_noise
 from .scene import RaycastScene, ShadingTable
@@ -29,12 +30,6 @@ class Frame:
     labels: np.ndarray  # (H, W) uint8 true class per pixel (0 for background and misses)
     instances: np.ndarray  # (H, W) int32 index of the object in world.objects, -1 on a miss
     true_depth: np.ndarray  # (H, W) float32 noise-free depth, inf on a miss
-
-
-def pixel_rays(camera):
-    """Directions with unit z in the optical frame, so a ray's hit distance is the pixel's depth."""
-    u, v = np.meshgrid(np.arange(camera.width), np.arange(camera.height))
-    return np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones(u.shape)], axis=-1)
 
 
 def _texture_pattern(kind, local, scale):
@@ -127,11 +122,3 @@ def motion_blur(current, previous, linear_speed, angular_speed, strength=0.6, sp
         return current
     mixed = (1.0 - weight) * current.astype(np.float32) + weight * previous.astype(np.float32)
     return mixed.astype(np.uint8)
-
-
-def depth_to_points(depth, camera):
-    """Organized XYZ (H, W, 3) in the optical frame from a depth image; NaN where depth is NaN."""
-    u, v = np.meshgrid(np.arange(camera.width, dtype=np.float32), np.arange(camera.height, dtype=np.float32))
-    x = (u - camera.cx) / camera.fx * depth
-    y = (v - camera.cy) / camera.fy * depth
-    return np.stack([x, y, depth], axis=-1)
