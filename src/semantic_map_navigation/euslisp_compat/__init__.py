@@ -1,0 +1,1 @@
+"""Reading and writing JSK's EusLisp scene and task files (a subset of EusLisp, in Python or irteusgl)."""

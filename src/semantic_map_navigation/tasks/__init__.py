@@ -1,0 +1,1 @@
+"""Task compiler: PDDL domains, action transition graphs and the state machine that runs them."""

@@ -1,0 +1,21 @@
+;; A table: a top placed with :locate, four legs placed in a loop with :translate and :rotate.
+(defclass mini-table-object :super cascaded-link :slots ())
+(defmethod mini-table-object
+  (:init (&rest args &key (name "mini-karimoku-table") &allow-other-keys)
+   (let (top legs link)
+     (send-super :init :name name)
+     (setq top (make-cube 800 1250 30))
+     (send top :locate #f(0 0 685))
+     (dolist (corner (list #f(345 570 0) #f(-345 570 0) #f(345 -570 0) #f(-345 -570 0)))
+       (let ((leg (make-cube 50 50 670)))
+         (send leg :translate (v+ corner #f(0 0 335)))
+         (send leg :rotate (/ pi 4) :z)
+         (send top :assoc leg)
+         (setq legs (cons leg legs))))
+     (setq link (instance bodyset-link :init (make-cascoords) :bodies (cons top legs) :name :mini-table-top))
+     (send self :assoc link)
+     (setq links (list link))
+     (send self :init-ending)
+     self)))
+
+(defun mini-table (&rest args) (instance* mini-table-object :init args))
