@@ -17,6 +17,15 @@ add_message_files(
   BoundingBoxArray.msg
   ClusterPointIndices.msg
 )
+add_service_files(
+  FILES
+  AdjustObject.srv
+  GetObjectPose.srv
+  GetSpotPose.srv
+  ListObjects.srv
+  Manipulate.srv
+  SaveMap.srv
+)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs pcl_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs pcl_msgs)

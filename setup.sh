@@ -51,7 +51,7 @@ fi
 # messages and CMake changes, which the stamp below watches.
 mkdir -p .ws/src
 [ -L .ws/src/semantic_map_navigation ] || ln -s ../.. .ws/src/semantic_map_navigation
-build_inputs=(CMakeLists.txt package.xml setup.py msg/*.msg)
+build_inputs=(CMakeLists.txt package.xml setup.py msg/*.msg srv/*.srv)
 if ! stamp_ok catkin "${build_inputs[@]}" || [ ! -f .ws/devel/setup.bash ]; then
   echo "setup.sh: building the catkin workspace"
   (

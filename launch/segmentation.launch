@@ -4,11 +4,13 @@
   <arg name="model_file" default="$(find semantic_map_navigation)/models/compact_room73b2.pt"/>
   <arg name="gpu" default="-1"/>
   <arg name="scale" default="1.0"/>
+  <arg name="proba_threshold" default="0.0"/>
   <node name="fcn_object_segmentation" pkg="semantic_map_navigation" type="fcn_object_segmentation" output="screen">
     <remap from="~input" to="$(arg input)"/>
     <param name="model_file" value="$(arg model_file)"/>
     <param name="gpu" value="$(arg gpu)"/>
     <param name="scale" value="$(arg scale)"/>
+    <param name="proba_threshold" value="$(arg proba_threshold)"/>
     <rosparam param="target_names">[background, refrigerator, table, drawer, door]</rosparam>
   </node>
 </launch>

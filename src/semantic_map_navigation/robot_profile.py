@@ -84,6 +84,18 @@ class RobotProfile:
             (f["camera"], f["optical"], OPTICAL_IN_CAMERA),
         ]
 
+    def look_at_angles(self, point_in_base):
+        """(pan, tilt) within limits that point the camera's optical axis at a point given in the
+        base frame (the camera sits a few cm off the joint axes, so the angles are refined twice)."""
+        point = np.asarray(point_in_base, dtype=float)
+        pan, tilt = 0.0, 0.0
+        for _ in range(3):
+            camera = self.optical_in_base(pan, tilt)
+            offset = camera.inverse().transform_points(point[None])[0]  # optical: z forward, x right, y down
+            pan = self.pan.clamp(pan - np.arctan2(offset[0], offset[2]))
+            tilt = self.tilt.clamp(tilt + np.arctan2(offset[1], np.hypot(offset[0], offset[2])))
+        return pan, tilt
+
     def optical_in_base(self, pan, tilt):
         pose = Pose()
         for _, _, link in self.head_transforms(pan, tilt):

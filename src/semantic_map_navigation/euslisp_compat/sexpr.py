@@ -140,7 +140,15 @@ class _Reader:
             if self.peek() == ")":
                 self.advance()
                 return self._wrap(start, items)
-            items.append(self.read())
+            item = self.read()
+            if isinstance(item, Symbol) and item == "." and items:
+                # (a . b): JSK's :objects alists; read as the two-element list (a b)
+                items.append(self.read())
+                self.skip_blanks()
+                if self.peek() != ")":
+                    self.fail(start, "a dotted pair needs exactly one item after '.'")
+                continue
+            items.append(item)
 
     def read_string(self, start):
         self.advance()

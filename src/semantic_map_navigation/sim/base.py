@@ -14,6 +14,8 @@ class GoalTolerance:
     xy: float = 0.05  # m
     yaw: float = 0.05  # rad
     stuck_after: float = 10.0  # s without progress before a goal is aborted
+    planner: float = 0.25  # m: a goal inside an obstacle moves to free space this near (navfn's default_tolerance)
+    recoveries: int = 2  # re-plans from where the base stopped before a blocked goal is aborted
 
 
 @dataclass
@@ -22,6 +24,7 @@ class GoalState:
     path: np.ndarray  # (N, 2) waypoints in the map frame
     status: str = "active"  # active | succeeded | aborted | preempted
     text: str = ""
+    recoveries_left: int = 0
     best_distance: float = np.inf
     best_yaw_error: float = np.inf
     last_progress: float = 0.0
@@ -48,14 +51,34 @@ class BaseDrive:
     # ------------------------------------------------------------------ commands
     def set_goal(self, believed_pose, goal, now):
         """Plan from where the robot believes it is; raises PlanningError for unreachable goals."""
+        goal = np.array(goal, dtype=float)
+        try:
+            path = self._plan(believed_pose, goal)
+        except PlanningError as error:
+            free = self._free_point_near(goal[:2]) if "blocked" in str(error) else None
+            if free is None:
+                raise
+            goal[:2] = free
+            path = self._plan(believed_pose, goal)
+        self.goal = GoalState(goal, path, last_progress=now, recoveries_left=self.tolerance.recoveries)
+        return self.goal
+
+    def _plan(self, believed_pose, goal):
         radius = self.profile.base_radius
         try:
             # Keep a margin from obstacles where there is room; tight spots get the bare radius.
-            path = plan_path(self.grid, believed_pose[:2], goal[:2], radius + self.safety_margin)
+            return plan_path(self.grid, believed_pose[:2], goal[:2], radius + self.safety_margin)
         except PlanningError:
-            path = plan_path(self.grid, believed_pose[:2], goal[:2], radius)
-        self.goal = GoalState(np.asarray(goal, dtype=float), path, last_progress=now)
-        return self.goal
+            return plan_path(self.grid, believed_pose[:2], goal[:2], radius)
+
+    def _free_point_near(self, xy):
+        cells = np.argwhere(self.grid.free_for(self.profile.base_radius + 0.02))
+        if len(cells) == 0:
+            return None
+        centres = self.grid.centre_of(cells)
+        distance = np.linalg.norm(centres - xy, axis=1)
+        nearest = int(np.argmin(distance))
+        return centres[nearest] if distance[nearest] <= self.tolerance.planner else None
 
     def cancel_goal(self):
         if self.goal is not None and self.goal.status == "active":
@@ -131,8 +154,17 @@ class BaseDrive:
         if clearance < self.profile.base_radius - 0.05 and moving_closer:
             self.velocity = np.zeros(3)
             self.blocked = f"the base would collide at ({next_pose[0]:.2f}, {next_pose[1]:.2f})"
-            if self.goal is not None and self.goal.status == "active":
-                self.goal.status, self.goal.text = "aborted", self.blocked
+            goal = self.goal
+            if goal is not None and goal.status == "active":
+                replanned = False
+                if goal.recoveries_left > 0:  # move_base's recovery: stop, re-plan from here
+                    goal.recoveries_left -= 1
+                    try:
+                        goal.path, goal.last_progress, replanned = self._plan(believed_pose, goal.goal), now, True
+                    except PlanningError:
+                        pass
+                if not replanned:
+                    goal.status, goal.text = "aborted", self.blocked
             return np.zeros(3)
         self.blocked = ""
         return self.velocity.copy()

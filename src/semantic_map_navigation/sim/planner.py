@@ -4,6 +4,9 @@ import heapq
 import numpy as np
 
 _STEPS = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
+CLEARANCE_BAND = 0.25  # m beyond the radius where cells cost extra
+CLEARANCE_WEIGHT = 3.0  # extra cost per cell at the radius itself
+SHORTCUT_MARGIN = 0.08  # m: shortcuts keep this much more than the radius from obstacles
 
 
 class PlanningError(RuntimeError):
@@ -45,6 +48,10 @@ def plan_path(grid, start_xy, goal_xy, radius):
     if start == goal:  # e.g. turning on the spot
         return np.array([start_xy, goal_xy])
     goal_arr = np.array(goal)
+    # Cells closer than radius + CLEARANCE_BAND to obstacles cost more, so paths keep off walls where
+    # there is room and a controller cutting corners (and a base that is not quite where it
+    # believes) does not scrape them.
+    penalty = CLEARANCE_WEIGHT * np.clip((radius + CLEARANCE_BAND - grid.clearance) / CLEARANCE_BAND, 0.0, 1.0)
     best = {start: 0.0}
     came_from = {}
     frontier = [(0.0, 0.0, start)]
@@ -59,7 +66,7 @@ def plan_path(grid, start_xy, goal_xy, radius):
             if not (0 <= nxt[0] < free.shape[0] and 0 <= nxt[1] < free.shape[1]) or not free[nxt]:
                 continue
             step = 1.4142135623730951 if dr and dc else 1.0
-            new_cost = cost + step
+            new_cost = cost + step * (1.0 + penalty[nxt])
             if new_cost < best.get(nxt, np.inf):
                 best[nxt] = new_cost
                 came_from[nxt] = cell
@@ -75,16 +82,16 @@ def plan_path(grid, start_xy, goal_xy, radius):
         cells.append(came_from[cells[-1]])
     points = grid.centre_of(np.array(cells[::-1]))
     points[0], points[-1] = start_xy, goal_xy
-    return _shortcut(points, free, grid)
+    return _shortcut(points, grid.free_for(radius + SHORTCUT_MARGIN), grid)
 
 
-def _shortcut(points, free, grid):
-    """Drop waypoints that a straight free segment can skip."""
+def _shortcut(points, roomy, grid):
+    """Drop waypoints that a straight segment with room to spare (`roomy` cells) can skip."""
     kept = [points[0]]
     index = 0
     while index < len(points) - 1:
         far = len(points) - 1
-        while far > index + 1 and not _segment_free(free, grid, points[index], points[far]):
+        while far > index + 1 and not _segment_free(roomy, grid, points[index], points[far]):
             far -= 1
         kept.append(points[far])
         index = far

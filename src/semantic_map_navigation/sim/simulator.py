@@ -59,11 +59,13 @@ class Simulator:
         self._previous_camera = None
 
     # ------------------------------------------------------------------ world changes
-    def set_world(self, world):
-        """Replace the real world (an object moved or a door opened): re-render and re-plan on it."""
+    def set_world(self, world, rebuild_grid=True):
+        """Replace the real world (an object moved or a door opened): re-render, and re-plan on it
+        unless `rebuild_grid` is False (manipulation that leaves the floor plan as it was)."""
         self.world = world
-        self.grid = occupancy_grid(world)
-        self.base.grid = self.grid
+        if rebuild_grid:
+            self.grid = occupancy_grid(world)
+            self.base.grid = self.grid
         self.renderer.set_world(world)
 
     # ------------------------------------------------------------------ poses

@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""The paper's claim, measured: fetch-can success rate and sim time over random rearrangements of
+room 73B2, for the semantic map with the shipped model and for the geometric baseline, on both
+robot profiles; and where failures happened.
+
+Rearrangement seeds start at 1000, away from the training layouts (101-109) and the test room (7).
+"""
+import argparse
+import os
+import sys
+import time
+from collections import Counter
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+
+FRIDGE = "room73b2-hitachi-fiesta-refrigerator"
+
+
+def run_one(job):
+    import torch
+    torch.set_num_threads(1)
+    from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
+    from semantic_map_navigation.robot_profile import load_profile
+    from semantic_map_navigation.segmentation.inference import Segmenter
+    from semantic_map_navigation.tasks.fetch_can import run_fetch_can
+    from semantic_map_navigation.world import load_world
+
+    seed, robot, mode, labels, model = job
+    annotated = load_world(ROOT / "worlds" / "room73b2.yaml")
+    real = annotated if seed is None else rearrange(annotated, seed, RearrangeOptions())
+    segmenter = Segmenter.from_checkpoint(model) if labels == "model" and mode == "semantic" else None
+    start = time.perf_counter()
+    result = run_fetch_can(annotated, real, load_profile(robot), mode, segmenter, labels, seed=seed or 0)
+    moved = float(np.linalg.norm(real.spot_pose("fridge-front-spot").position[:2]
+                                 - annotated.spot_pose("fridge-front-spot").position[:2]))
+    last_failure = next((s[0] for s in reversed(result.steps) if s[1] != "succeeded"), "")
+    return dict(seed=seed, robot=robot, mode=mode, labels=labels, ok=result.succeeded, sim_time=result.sim_time,
+                wall=time.perf_counter() - start, moved=moved, ended_at=last_failure if not result.succeeded else "",
+                failed=[s[0] for s in result.steps if s[1] != "succeeded"])
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--rearrangements", type=int, default=20)
+    parser.add_argument("--first-seed", type=int, default=1000)
+    parser.add_argument("--model", default=str(ROOT / "models" / "compact_room73b2.pt"))
+    parser.add_argument("--oracle", action="store_true", help="also run with the simulator's true labels")
+    parser.add_argument("--robots", nargs="+", default=["pr2", "hrp2"])
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    args = parser.parse_args()
+    configs = [(mode, "model") for mode in ("semantic", "geometric")] + ([("semantic", "truth")] if args.oracle else [])
+    seeds = [None] + list(range(args.first_seed, args.first_seed + args.rearrangements))
+    jobs = [(seed, robot, mode, labels, args.model) for robot in args.robots for mode, labels in configs for seed in seeds]
+    started = time.perf_counter()
+    with Pool(args.workers) as pool:
+        rows = pool.map(run_one, jobs, chunksize=1)
+    print(f"{len(jobs)} runs in {time.perf_counter() - started:.0f} s wall ({args.workers} workers); "
+          f"model {Path(args.model).name}; QVGA; manipulation tolerance 10 cm / 10 deg\n")
+    print(f"{'robot':5} {'mode':9} {'labels':6} | {'original':8} | {'rearranged: success':19} {'sim s (ok)':>10} | "
+          "where the failed runs ended")
+    for robot in args.robots:
+        for mode, labels in configs:
+            group = [r for r in rows if (r["robot"], r["mode"], r["labels"]) == (robot, mode, labels)]
+            original = next(r for r in group if r["seed"] is None)
+            moved = [r for r in group if r["seed"] is not None]
+            ok = [r for r in moved if r["ok"]]
+            ends = Counter(r["ended_at"] for r in moved if not r["ok"])
+            sim = f"{np.mean([r['sim_time'] for r in ok]):.0f}" if ok else "-"
+            print(f"{robot:5} {mode:9} {labels:6} | {'ok' if original['ok'] else 'FAILED':8} | "
+                  f"{len(ok):2d}/{len(moved):2d} = {100.0 * len(ok) / max(len(moved), 1):5.1f}%    {sim:>10} | "
+                  + ", ".join(f"{k} {v}" for k, v in ends.most_common()))
+    geometric = [r for r in rows if r["mode"] == "geometric" and r["seed"] is not None]
+    far = [r for r in geometric if r["moved"] > 0.10]
+    print(f"\ngeometric baseline: fridge spot moved > 10 cm in {len(far)} of {len(geometric)} runs; "
+          f"it succeeded in {sum(r['ok'] for r in far)} of those and in "
+          f"{sum(r['ok'] for r in geometric if r['moved'] <= 0.10)} of the other {len(geometric) - len(far)}")
+    failed_steps = Counter(step for r in rows if r["mode"] == "semantic" for step in r["failed"])
+    print("failed actions along the way (semantic runs, recovered or not): "
+          + ", ".join(f"{k} {v}" for k, v in failed_steps.most_common()))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,259 @@
+"""The transformable semantic map (paper section IV-B): the annotated world, kept up to date.
+
+Objects start where the annotated world puts them.  A detection (a completed object pose with a
+confidence) is associated with the nearest object of its class within `gate`; its pose is then
+filtered with weights by confidence.  When no object of the class is near, the detection goes to an
+object of that class that the robot has recently failed to see where the map expected it (its
+belief fell under `relocate_below`): the object moved, and it is relocated.  Otherwise the
+detection starts a new instance, which is merged into a known object as soon as that object is
+found missing.  Spots are stored relative to their objects, so they move and turn with them.
+"""
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from ..geometry import Pose, wrap_angle
+
+
+@dataclass
+class Observation:
+    class_name: str
+    pose: Pose  # the object's own pose (origin as in the annotated world), map frame
+    confidence: float  # 0..1
+    stamp: float
+
+
+@dataclass
+class Track:
+    """What the map believes of one object beyond its pose (which lives in the world)."""
+
+    weight: float = 1.0  # sum of confidences behind the estimate (capped)
+    belief: float = 1.0  # that the object is where the map says
+    last_seen: float = -np.inf
+    observations: int = 0
+    relocations: int = 0
+    provisional: bool = False  # a new instance not yet tied to a known object
+
+
+@dataclass
+class MapOptions:
+    gate: float = 0.8  # m: a detection this near an object of its class is that object
+    yaw_gate: float = np.radians(45.0)
+    relocate_below: float = 0.35  # belief under which an object is taken to have moved
+    miss_factor: float = 0.5  # belief kept after each frame that should have shown the object but did not
+    max_weight: float = 6.0  # cap, so a moved object's estimate still follows new evidence
+    min_confidence: float = 0.1  # weaker detections (far, cut by the image border) are dropped
+    relocate_confidence: float = 0.25  # a detection must be this sure to move an object or start one
+    established_weight: float = 1.5  # from this weight on, a yaw far off the estimate counts little
+    symmetric_classes: tuple = ("table",)  # turned by 180 deg they look the same: yaw is known modulo pi
+
+
+@dataclass
+class UpdateReport:
+    associated: Dict[str, str] = field(default_factory=dict)  # observation index -> object name
+    relocated: List[str] = field(default_factory=list)
+    created: List[str] = field(default_factory=list)
+    missed: List[str] = field(default_factory=list)
+
+
+class SemanticMap:
+    def __init__(self, world, options=None):
+        self.world = world.copy()
+        self.options = options or MapOptions()
+        self.tracks = {obj.name: Track() for obj in self.world.objects if obj.class_name is not None}
+
+    # ------------------------------------------------------------------ queries
+    def object_pose(self, name):
+        return self.world.object_pose(name)
+
+    def spot_pose(self, name):
+        return self.world.spot_pose(name)
+
+    def track(self, name):
+        return self.tracks[name]
+
+    def objects(self):
+        """[(name, class, pose, belief, last seen)] of every object in a class."""
+        return [(name, self.world.object(name).class_name, self.world.object_pose(name), track.belief,
+                 track.last_seen) for name, track in self.tracks.items()]
+
+    def _candidates(self, class_name):
+        return [obj for obj in self.world.objects_of_class(class_name) if obj.parent is None]
+
+    # ------------------------------------------------------------------ updates
+    def observe(self, observations, stamp):
+        """Fold one frame's detections in; returns what happened to each."""
+        report = UpdateReport()
+        for index, observation in enumerate(observations):
+            if observation.confidence < self.options.min_confidence or observation.class_name not in self.world.classes:
+                continue
+            if not (np.all(np.isfinite(observation.pose.position)) and np.all(np.isfinite(observation.pose.orientation))):
+                continue
+            name = self._associate(observation, report)
+            if name is not None:
+                report.associated[str(index)] = name
+        return report
+
+    def _associate(self, observation, report):
+        options = self.options
+        candidates = self._candidates(observation.class_name)
+        best, best_distance = None, np.inf
+        for obj in candidates:
+            distance = float(np.linalg.norm(obj.pose.position[:2] - observation.pose.position[:2]))
+            if distance < best_distance:
+                best, best_distance = obj, distance
+        if best is not None and best_distance <= options.gate:
+            self._filter(best.name, observation)
+            return best.name
+        if observation.confidence < options.relocate_confidence:
+            return None
+        missing = [obj for obj in candidates if not self.tracks[obj.name].provisional
+                   and self.tracks[obj.name].belief < options.relocate_below]
+        if missing:
+            moved = min(missing, key=lambda obj: self.tracks[obj.name].belief)
+            self._relocate(moved.name, observation)
+            report.relocated.append(moved.name)
+            return moved.name
+        name = self._new_instance(observation)
+        report.created.append(name)
+        return name
+
+    def _filter(self, name, observation):
+        obj, track = self.world.object(name), self.tracks[name]
+        weight, confidence = track.weight, observation.confidence
+        position = (obj.pose.position * weight + observation.pose.position * confidence) / (weight + confidence)
+        yaw_error = wrap_angle(observation.pose.yaw - obj.pose.yaw)
+        if obj.class_name in self.options.symmetric_classes and abs(yaw_error) > np.pi / 2:
+            yaw_error = wrap_angle(yaw_error + np.pi)
+        if abs(yaw_error) > self.options.yaw_gate and weight >= self.options.established_weight:
+            confidence *= 0.25  # a completion that flipped its yaw: let it move the estimate little
+        yaw = obj.pose.yaw + yaw_error * confidence / (weight + confidence)
+        obj.pose = Pose.from_xyz_yaw(position[0], position[1], obj.pose.position[2], yaw)
+        track.weight = min(weight + confidence, self.options.max_weight)
+        track.belief = track.belief + (1.0 - track.belief) * observation.confidence
+        track.last_seen, track.observations = observation.stamp, track.observations + 1
+
+    def _relocate(self, name, observation):
+        obj, track = self.world.object(name), self.tracks[name]
+        obj.pose = Pose.from_xyz_yaw(observation.pose.position[0], observation.pose.position[1],
+                                     obj.pose.position[2], observation.pose.yaw)
+        track.weight, track.belief = observation.confidence, max(observation.confidence, 0.5)
+        track.last_seen, track.observations = observation.stamp, track.observations + 1
+        track.relocations += 1
+
+    def _new_instance(self, observation):
+        template = self._candidates(observation.class_name)
+        base = f"{observation.class_name}-seen"
+        index = 1
+        while any(o.name == f"{base}-{index}" for o in self.world.objects):
+            index += 1
+        name = f"{base}-{index}"
+        from ..world import WorldObject
+        if template:
+            source = template[0]
+            obj = WorldObject(name, observation.class_name, Pose.from_xyz_yaw(
+                observation.pose.position[0], observation.pose.position[1], source.pose.position[2],
+                observation.pose.yaw), source.box_min.copy(), source.box_max.copy(),
+                [part for part in source.parts], movable=True)
+        else:
+            half = np.array([0.25, 0.25, 0.5])
+            obj = WorldObject(name, observation.class_name, observation.pose, -half, half, movable=True)
+        self.world.objects.append(obj)
+        self.tracks[name] = Track(weight=observation.confidence, belief=observation.confidence,
+                                  last_seen=observation.stamp, observations=1, provisional=True)
+        return name
+
+    def soften(self, name, weight=0.2):
+        """Let the next observations of an object dominate its estimate (a close look is about to
+        correct what far views gave; on a robot without map localisation it also puts the object
+        where the robot's own drifting frame now sees it)."""
+        self.tracks[name].weight = min(self.tracks[name].weight, weight)
+
+    def turn_symmetric(self, name):
+        """Turn a symmetric object's estimate by 180 deg (the same object to the camera), which moves
+        its spots to the other side; False for objects whose class has a front."""
+        if self.world.object(name).class_name not in self.options.symmetric_classes:
+            return False
+        return self.turn_around(name)
+
+    def turn_around(self, name):
+        """Turn an object's estimate by 180 deg.  Completion takes the face a camera sees for the
+        front; seen from behind, an object is estimated facing the wrong way, and only acting on it
+        (a door that is not there to open) tells."""
+        obj = self.world.object(name)
+        obj.pose = Pose.from_xyz_yaw(obj.pose.position[0], obj.pose.position[1], obj.pose.position[2],
+                                     wrap_angle(obj.pose.yaw + np.pi))
+        return True
+
+    def negative_evidence(self, expected_visible, seen, stamp):
+        """Lower the belief of objects the frame should have shown (`expected_visible`) but did not
+        (`seen`); then merge provisional instances into known objects now found missing."""
+        missed = []
+        for name in expected_visible:
+            if name in seen or name not in self.tracks or self.tracks[name].provisional:
+                continue
+            self.tracks[name].belief *= self.options.miss_factor
+            missed.append(name)
+        self._merge_provisional()
+        return missed
+
+    def _merge_provisional(self):
+        for name, track in list(self.tracks.items()):
+            if not track.provisional:
+                continue
+            class_name = self.world.object(name).class_name
+            missing = [obj for obj in self._candidates(class_name) if not self.tracks[obj.name].provisional
+                       and self.tracks[obj.name].belief < self.options.relocate_below]
+            if not missing:
+                continue
+            moved = min(missing, key=lambda obj: self.tracks[obj.name].belief)
+            seen = self.world.object(name)
+            self._relocate(moved.name, Observation(class_name, seen.pose, track.belief, track.last_seen))
+            self.world.objects.remove(seen)
+            del self.tracks[name]
+
+    def save(self, path):
+        """The updated map as an annotated world, loadable as the next run's annotated world."""
+        out = self.world.copy()
+        out.objects = [obj for obj in out.objects if not (obj.name in self.tracks and self.tracks[obj.name].provisional)]
+        out.save(path)
+
+
+def expected_visible(semantic_map, camera_pose, camera, depth, min_pixels=200, depth_margin=0.2):
+    """Names of tracked objects the camera should see in this frame: their box centre projects into
+    the image, within range, and the depth there does not show something nearer in front of it.
+    `camera` is a robot_profile.CameraModel; depth (H, W) in metres (NaN where unknown)."""
+    height, width = depth.shape
+    names = []
+    inverse = camera_pose.inverse()
+    for name, track in semantic_map.tracks.items():
+        if track.provisional:
+            continue
+        obj = semantic_map.world.object(name)
+        centre = semantic_map.world.object_pose(name).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
+        local = inverse.transform_points(centre[None])[0]
+        if not camera.min_range + 0.2 < local[2] < camera.max_range - 0.3:
+            continue
+        u = camera.fx * local[0] / local[2] + camera.cx
+        v = camera.fy * local[1] / local[2] + camera.cy
+        half = 0.5 * min_pixels ** 0.5
+        if not (half <= u < width - half and half <= v < height - half):
+            continue
+        window = depth[int(v - half):int(v + half) + 1, int(u - half):int(u + half) + 1]
+        valid = window[np.isfinite(window)]
+        if valid.size < 0.3 * window.size:
+            continue
+        # Seen through to the object's place (nothing much nearer in front): it should show.
+        if np.median(valid) >= local[2] - depth_margin - 0.5 * float(np.max(obj.dimensions[:2])):
+            names.append(name)
+    return names
+
+
+def object_pose_from_box(box_pose, shape):
+    """The object's origin pose (on the floor) from its completed box's pose (box centre, object yaw)
+    and its class shape, which says where the box centre lies in the object's frame."""
+    yaw = box_pose.yaw
+    offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(shape.box_offset[None])[0]
+    position = box_pose.position - offset
+    return Pose.from_xyz_yaw(position[0], position[1], 0.0, yaw)

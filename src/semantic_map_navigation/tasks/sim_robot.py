@@ -1,0 +1,72 @@
+"""The Robot interface on the simulator itself, stepping it in sim time (no ROS): what the benchmark
+and the unit tests run.  The ROS node drives the same actions through move_base and topics."""
+import numpy as np
+
+from ..geometry import Pose
+from ..sim.manipulation import Manipulator
+from ..sim.planner import PlanningError
+
+
+class SimRobot:
+    def __init__(self, sim, perception=None, manipulator=None, labels="model", move_timeout=120.0,
+                 manipulation_time=4.0):
+        self.sim, self.perception = sim, perception
+        self.manipulator = manipulator or Manipulator()
+        self.labels = labels  # model | truth: the FCN, or the simulator's true labels (an oracle)
+        self.move_timeout, self.manipulation_time = move_timeout, manipulation_time
+
+    def now(self):
+        return self.sim.time
+
+    def base_pose(self):
+        return tuple(float(v) for v in self.sim.believed_pose())
+
+    def _believed_camera_pose(self):
+        x, y, yaw = self.sim.believed_pose()
+        return Pose.from_xyz_yaw(x, y, 0.0, yaw).compose(self.sim.profile.optical_in_base(*self.sim.head.position))
+
+    def _run(self, seconds, context, until=None):
+        end = self.sim.time + seconds
+        while self.sim.time < end and not context.should_stop():
+            self.sim.step(render=False)
+            if until is not None and until():
+                return True
+        return until() if until is not None else True
+
+    def move_to(self, x, y, yaw, context):
+        """The simulator's move_base (goal tolerance and recovery included, as sim_node serves it)."""
+        try:
+            goal = self.sim.base.set_goal(self.sim.believed_pose(), np.array([x, y, yaw]), self.sim.time)
+        except PlanningError as error:
+            return False, f"no path: {error}"
+        self._run(self.move_timeout, context, until=lambda: goal.status != "active")
+        if goal.status == "active":
+            self.sim.base.cancel_goal()
+            return False, "timed out" if not context.should_stop() else "stopped"
+        return goal.status == "succeeded", goal.text or goal.status
+
+    def look_at(self, point, context):
+        x, y, yaw = self.sim.believed_pose()
+        in_base = Pose.from_xyz_yaw(x, y, 0.0, yaw).inverse().transform_points(np.asarray(point, float)[None])[0]
+        pan, tilt = self.sim.profile.look_at_angles(in_base)
+        head = self.sim.head
+        head.command(head.joint_names, [(0.0, [pan, tilt])], self.sim.time)
+        return self._run(4.0, context, until=lambda: not head.targets)
+
+    def perceive(self, frames, context):
+        if self.perception is None:
+            raise RuntimeError("this SimRobot has no perception")
+        done = 0
+        while done < frames and not context.should_stop():
+            frame = self.sim.step(render=True)
+            if frame is None:
+                continue
+            truth = frame.frame.labels if self.labels == "truth" else None
+            self.perception.process(frame.frame.bgr, frame.frame.depth, self._believed_camera_pose(), frame.stamp, truth)
+            done += 1
+        return done
+
+    def manipulate(self, action, target, furniture, spot, context):
+        ok, message = self.manipulator.attempt(self.sim, action, target, furniture, spot)
+        self._run(self.manipulation_time, context)
+        return ok, message

@@ -1,0 +1,149 @@
+"""Semantic map: association, filtering, negative evidence, relocation and spots; sim manipulation;
+the fetch-can task on the simulator."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from semantic_map_navigation.geometry import Pose
+from semantic_map_navigation.localisation.completion import class_shapes
+from semantic_map_navigation.robot_profile import load_profile
+from semantic_map_navigation.semantic_map.semantic_map import (Observation, SemanticMap, expected_visible,
+                                                               object_pose_from_box)
+from semantic_map_navigation.sim.manipulation import Manipulator
+from semantic_map_navigation.sim.render import Renderer
+from semantic_map_navigation.sim.simulator import SimConfig, Simulator
+from semantic_map_navigation.tasks.fetch_can import run_fetch_can
+from semantic_map_navigation.world import load_world
+
+ROOT = Path(__file__).resolve().parents[1]
+FRIDGE, TABLE, CAN = "room73b2-hitachi-fiesta-refrigerator", "room73b2-karimoku-table", "georgia-coffee-can"
+
+
+@pytest.fixture(scope="module")
+def world():
+    return load_world(ROOT / "worlds" / "room73b2.yaml")
+
+
+def seen(class_name, x, y, yaw, confidence=0.6, stamp=1.0):
+    return Observation(class_name, Pose.from_xyz_yaw(x, y, 0.0, yaw), confidence, stamp)
+
+
+def test_a_near_detection_updates_its_object_by_confidence(world):
+    semantic_map = SemanticMap(world)
+    before = semantic_map.object_pose(FRIDGE)
+    report = semantic_map.observe([seen("refrigerator", 5.62, 1.48, np.pi, confidence=1.0, stamp=3.0)], stamp=3.0)
+    assert report.associated == {"0": FRIDGE}
+    after = semantic_map.object_pose(FRIDGE)
+    assert after.position[0] == pytest.approx(before.position[0] - 0.05)  # weight 1 + 1: halfway
+    assert semantic_map.track(FRIDGE).last_seen == 3.0
+    assert semantic_map.object_pose(TABLE).position == pytest.approx(world.object_pose(TABLE).position)
+
+
+def test_spots_move_and_turn_with_their_object(world):
+    semantic_map = SemanticMap(world)
+    semantic_map.track(FRIDGE).belief = 0.1  # seen missing where the map had it
+    semantic_map.observe([seen("refrigerator", 2.0, 1.0, np.pi / 2)], stamp=2.0)
+    spot = semantic_map.spot_pose("fridge-front-spot")
+    # 0.92 m in front of the fridge, facing it: the fridge now faces +y
+    assert spot.position[:2] == pytest.approx([2.0, 1.92], abs=1e-9)
+    assert np.cos(spot.yaw - (-np.pi / 2)) == pytest.approx(1.0)
+    can = semantic_map.world.object_pose(CAN)  # the can inside moved with it
+    assert np.linalg.norm(can.position[:2] - [2.0, 1.12]) < 1e-9
+
+
+def test_far_detection_of_a_believed_object_is_provisional_until_the_object_is_missed(world):
+    semantic_map = SemanticMap(world)
+    report = semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0)], stamp=1.0)
+    assert report.created == ["refrigerator-seen-1"]
+    assert semantic_map.object_pose(FRIDGE).position[0] == pytest.approx(5.72)
+    for stamp in (2.0, 3.0):  # the fridge's place was in view twice, with no fridge
+        semantic_map.negative_evidence([FRIDGE], set(), stamp)
+    assert "refrigerator-seen-1" not in semantic_map.tracks  # merged: the fridge moved there
+    assert semantic_map.track(FRIDGE).belief >= 0.5
+    assert semantic_map.object_pose(FRIDGE).position[:2] == pytest.approx([2.0, 1.0])
+    assert semantic_map.track(FRIDGE).relocations == 1
+
+
+def test_weak_or_invalid_detections_change_nothing(world):
+    semantic_map = SemanticMap(world)
+    semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0, confidence=0.05),
+                          Observation("table", Pose([np.nan, 0.0, 0.0]), 0.9, 1.0)], stamp=1.0)
+    assert len(semantic_map.world.objects) == len(world.objects)
+    assert semantic_map.object_pose(TABLE).position == pytest.approx(world.object_pose(TABLE).position)
+
+
+def test_symmetric_yaw_is_filtered_modulo_pi(world):
+    semantic_map = SemanticMap(world)
+    semantic_map.observe([seen("table", 3.1, 1.6, np.pi + 0.1, confidence=1.0)], stamp=1.0)
+    assert semantic_map.object_pose(TABLE).yaw == pytest.approx(0.05, abs=1e-6)  # the table looks the same turned
+
+
+def test_expected_visible_needs_a_clear_line_of_sight(world):
+    profile = load_profile("pr2")
+    camera = profile.camera.scaled(320, 240)
+    renderer = Renderer(world, camera)
+    # standing at the fridge's spot, looking at it
+    base = world.spot_pose("fridge-front-spot")
+    camera_pose = base.compose(profile.optical_in_base(*profile.look_at_angles([0.9, 0.0, 0.7])))
+    frame = renderer.render(camera_pose, np.random.default_rng(0), noisy=False)
+    semantic_map = SemanticMap(world)
+    assert FRIDGE in expected_visible(semantic_map, camera_pose, camera, frame.depth)
+    blocked = np.full_like(frame.depth, 0.3)  # something right in front of the camera
+    assert FRIDGE not in expected_visible(semantic_map, camera_pose, camera, blocked)
+
+
+def test_object_pose_from_completed_box(world):
+    shape = class_shapes(world)[world.class_id("refrigerator")]
+    # turned by pi, the box centre lies on the other side of the origin: origin = centre + offset
+    box = Pose.from_xyz_yaw(5.72 - 3 * shape.box_offset[0], 1.48, shape.box_offset[2], np.pi)
+    pose = object_pose_from_box(box, shape)
+    assert pose.position == pytest.approx([5.72 - 2 * shape.box_offset[0], 1.48, 0.0], abs=1e-9)
+    assert np.cos(pose.yaw - np.pi) == pytest.approx(1.0)
+
+
+# ---------------------------------------------------------------------- manipulation in the simulator
+
+def sim_at_spot(world, spot, offset=(0.0, 0.0)):
+    sim = Simulator(world, load_profile("pr2"), SimConfig(width=160, height=120))
+    pose = world.spot_pose(spot)
+    sim.true_pose = np.array([pose.position[0] + offset[0], pose.position[1] + offset[1], pose.yaw])
+    return sim
+
+
+def test_manipulation_changes_the_real_world(world):
+    sim, hand = sim_at_spot(world, "fridge-front-spot"), Manipulator()
+    ok, message = hand.attempt(sim, "grasp-object", CAN, FRIDGE, "fridge-front-spot")
+    assert not ok and "door" in message and "closed" in message
+    assert hand.attempt(sim, "open-door", None, FRIDGE, "fridge-front-spot")[0]
+    assert sim.world.object(FRIDGE).part("door").hinge.angle > 1.5
+    assert hand.attempt(sim, "grasp-object", CAN, FRIDGE, "fridge-front-spot")[0]
+    assert CAN not in [o.name for o in sim.world.objects] and hand.holding == CAN
+    sim.true_pose[:] = [*world.spot_pose("table-front-spot").position[:2], world.spot_pose("table-front-spot").yaw]
+    assert hand.attempt(sim, "place-object", CAN, TABLE, "table-front-spot")[0]
+    can = sim.world.object(CAN)
+    assert can.parent == TABLE and can.pose.position[2] == pytest.approx(world.object(TABLE).box_max[2])
+
+
+def test_manipulation_needs_the_real_spot(world):
+    sim = sim_at_spot(world, "fridge-front-spot", offset=(0.12, 0.0))
+    ok, message = Manipulator().attempt(sim, "open-door", None, FRIDGE, "fridge-front-spot")
+    assert not ok and "12 cm" in message
+    assert sim.world.object(FRIDGE).part("door").hinge.angle == 0.0
+
+
+# ---------------------------------------------------------------------- the task on the simulator
+
+@pytest.mark.parametrize("real, mode, expected", [
+    ("room73b2.yaml", "semantic", True),
+    ("room73b2_rearranged.yaml", "semantic", True),
+    ("room73b2_rearranged.yaml", "geometric", False),
+])
+def test_fetch_can_in_the_simulator(world, real, mode, expected):
+    # The simulator's true labels stand in for the FCN here, so this tests the map and the task
+    # (the shipped model is tested by the rostests and measured by bench/bench_fetch_can.py).
+    result = run_fetch_can(world, load_world(ROOT / "worlds" / real), load_profile("pr2"), mode, labels="truth",
+                           width=320, height=240)
+    assert result.succeeded == expected, result.steps
+    if not expected:
+        assert result.status == "failed" and result.failed_actions
