@@ -134,6 +134,9 @@ class SemanticMapClient:
     def soften(self, name):
         self._adjust(name, "soften")
 
+    def mark_missing(self, name):
+        self._adjust(name, "mark_missing")
+
     def turn_symmetric(self, name):
         return self._adjust(name, "turn_symmetric").success
 

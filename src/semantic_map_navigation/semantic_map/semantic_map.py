@@ -34,6 +34,7 @@ class Track:
     observations: int = 0
     relocations: int = 0
     provisional: bool = False  # a new instance not yet tied to a known object
+    facing_decided: bool = False  # turned around after acting on it: views no longer flip its front
 
 
 @dataclass
@@ -124,7 +125,7 @@ class SemanticMap:
         weight, confidence = track.weight, observation.confidence
         position = (obj.pose.position * weight + observation.pose.position * confidence) / (weight + confidence)
         yaw_error = wrap_angle(observation.pose.yaw - obj.pose.yaw)
-        if obj.class_name in self.options.symmetric_classes and abs(yaw_error) > np.pi / 2:
+        if (obj.class_name in self.options.symmetric_classes or track.facing_decided) and abs(yaw_error) > np.pi / 2:
             yaw_error = wrap_angle(yaw_error + np.pi)
         if abs(yaw_error) > self.options.yaw_gate and weight >= self.options.established_weight:
             confidence *= 0.25  # a completion that flipped its yaw: let it move the estimate little
@@ -141,6 +142,7 @@ class SemanticMap:
         track.weight, track.belief = observation.confidence, max(observation.confidence, 0.5)
         track.last_seen, track.observations = observation.stamp, track.observations + 1
         track.relocations += 1
+        track.facing_decided = False
 
     def _new_instance(self, observation):
         template = self._candidates(observation.class_name)
@@ -170,6 +172,12 @@ class SemanticMap:
         where the robot's own drifting frame now sees it)."""
         self.tracks[name].weight = min(self.tracks[name].weight, weight)
 
+    def mark_missing(self, name):
+        """The robot looked where the map has the object and did not find it (find-object failed):
+        the next confident detection of its class anywhere may relocate it."""
+        track = self.tracks[name]
+        track.belief = min(track.belief, 0.5 * self.options.relocate_below)
+
     def turn_symmetric(self, name):
         """Turn a symmetric object's estimate by 180 deg (the same object to the camera), which moves
         its spots to the other side; False for objects whose class has a front."""
@@ -184,6 +192,8 @@ class SemanticMap:
         obj = self.world.object(name)
         obj.pose = Pose.from_xyz_yaw(obj.pose.position[0], obj.pose.position[1], obj.pose.position[2],
                                      wrap_angle(obj.pose.yaw + np.pi))
+        if name in self.tracks:
+            self.tracks[name].facing_decided = True
         return True
 
     def negative_evidence(self, expected_visible, seen, stamp):

@@ -22,11 +22,11 @@ class FetchOptions:
     look_around_frames: int = 2
     look_around_places: int = 4  # places (from coverage waypoints) to turn around at
     look_height: float = 0.7  # m: where the head looks at the furniture
-    refine_views: int = 5  # frames taken from the spot to check the object's pose
+    standoff: float = 0.6  # m short of the spot where the robot stops to look at the object whole
+    refine_views: int = 5  # frames taken there to correct the object's pose
     refine_threshold: float = 0.03  # m: the spot moved this much after the check: approach again
     refine_yaw_threshold: float = np.radians(3.0)
     max_refinements: int = 3
-    max_turn_arounds: int = 2  # times a door that would not open turns its object's estimate
 
 
 class FetchActions:
@@ -36,7 +36,8 @@ class FetchActions:
         self.robot, self.map, self.mode = robot, semantic_map, mode
         self.options = options or FetchOptions()
         self.look_places = list(look_places)  # (x, y, yaw) to look around from when turning in place fails
-        self.turned = {}
+        self.door_failures = {}
+        self.facing_decided = set()
 
     def table(self):
         """PDDL action name -> implementation."""
@@ -62,20 +63,25 @@ class FetchActions:
         self.robot.perceive(self.options.find_frames, context)
         if self._seen_since(name, since):
             return True, "seen where the map expects it"
-        return False, f"not seen; belief {self.map.track(name).belief:.2f}"
+        belief = self.map.track(name).belief
+        self.map.mark_missing(name)
+        return False, f"not seen where the map expects it (belief was {belief:.2f})"
 
     def look_around(self, name, context):
         if self.mode == "geometric":
             return False, "geometric mode does not look"
         since = self.robot.now()
         options = self.options
-        places = [None] + self.look_places[:options.look_around_places]
+        places, visited = [None] + self.look_places, 0
         for place in places:
+            if visited > options.look_around_places:
+                break
             if place is not None:
                 ok, why = self.robot.move_to(*place, context)
                 if not ok:
                     LOG.info("look-around: cannot reach %s: %s", np.round(place, 2), why)
                     continue
+            visited += 1
             x, y, yaw = self.robot.base_pose()
             for turn in range(int(round(2 * np.pi / options.look_around_step))):
                 if context.should_stop():
@@ -88,52 +94,73 @@ class FetchActions:
                 self.robot.perceive(options.look_around_frames, context)
                 if self._seen_since(name, since):
                     return True, f"found after turning {np.degrees(turn * options.look_around_step):.0f} deg"
-        return False, f"not found from {len(places)} places"
+        return False, f"not found from {visited} places"
 
     # ------------------------------------------------------------------ motion
     def approach_to(self, name, spot, context):
-        turned_once = False
-        for attempt in range(self.options.max_refinements + 1):
+        """Semantic mode: stop `standoff` short of the spot (as JSK's approach stopped 800 mm short),
+        look at the object whole from there and let the map correct it, then go to the corrected
+        spot.  From the spot itself the furniture fills more than the view, and a cut view is a
+        worse estimate than the one it would replace."""
+        if self.mode == "geometric":
             pose = self.map.spot_pose(spot)
             ok, why = self.robot.move_to(pose.position[0], pose.position[1], pose.yaw, context)
-            if not ok and self.mode == "semantic" and not turned_once:
-                # The spot may be on the other side: a symmetric object looks the same turned 180 deg,
-                # and one seen from behind is estimated facing the wrong way.  Try that side once.
-                turned_once = True
-                self.map.turn_around(name)
-                pose = self.map.spot_pose(spot)
-                ok, turned_why = self.robot.move_to(pose.position[0], pose.position[1], pose.yaw, context)
+            return (True, "at the spot") if ok else (False, f"move_base: {why}")
+        ok, why = self._move_to_spot(name, spot, self.options.standoff, context)
+        if ok:
+            for _ in range(self.options.max_refinements):
+                before = self.map.spot_pose(spot)
+                since = self.robot.now()
+                self.map.soften(name)
+                self.robot.look_at(self._object_centre(name), context)
+                self.robot.perceive(self.options.refine_views, context)
+                if not self._seen_since(name, since):
+                    return False, "not seen on the approach"
+                after = self.map.spot_pose(spot)
+                moved = float(np.linalg.norm(after.position[:2] - before.position[:2]))
+                if moved < self.options.refine_threshold and \
+                        abs(wrap_angle(after.yaw - before.yaw)) < self.options.refine_yaw_threshold:
+                    break
+                LOG.info("approach-to %s: spot moved %.3f m after a look; looking again", spot, moved)
+                ok, why = self._move_to_spot(name, spot, self.options.standoff, context)
                 if not ok:
-                    self.map.turn_around(name)
-                    why = f"{why}; the other side: {turned_why}"
-            if not ok:
-                return False, f"move_base: {why}"
-            if self.mode == "geometric" or attempt == self.options.max_refinements:
-                return True, "at the spot"
-            # A close look corrects the far view the map was updated from; approach again if it moved.
-            since = self.robot.now()
-            self.map.soften(name)
-            self.robot.look_at(self._object_centre(name), context)
-            self.robot.perceive(self.options.refine_views, context)
-            if not self._seen_since(name, since):
-                return False, "not seen from its spot"
-            after = self.map.spot_pose(spot)
-            moved = float(np.linalg.norm(after.position[:2] - pose.position[:2]))
-            turned = abs(wrap_angle(after.yaw - pose.yaw))
-            if moved < self.options.refine_threshold and turned < self.options.refine_yaw_threshold:
-                return True, "at the spot"
-            LOG.info("approach-to %s: spot moved %.3f m / %.1f deg after a close look", spot, moved,
-                     np.degrees(turned))
-        return True, "at the spot"
+                    break
+        # The stand-off pose may be blocked where the spot is not: then go straight to the spot.
+        ok, why = self._move_to_spot(name, spot, 0.0, context)
+        return (True, "at the spot") if ok else (False, f"move_base: {why}")
+
+    def _move_to_spot(self, name, spot, standoff, context):
+        """Drive to the spot (or `standoff` behind it).  When the spot itself cannot be reached, try
+        the object turned around once: a symmetric object looks the same turned 180 deg, and one
+        seen from behind is estimated facing the wrong way, which puts its spot on the other side
+        (unless acting on it already decided which way it faces)."""
+        def go():
+            pose = self.map.spot_pose(spot)
+            x = pose.position[0] - standoff * np.cos(pose.yaw)
+            y = pose.position[1] - standoff * np.sin(pose.yaw)
+            return self.robot.move_to(x, y, pose.yaw, context)
+        ok, why = go()
+        if ok or standoff > 0.0 or name in self.facing_decided or context.should_stop():
+            return ok, why
+        self.map.turn_around(name)
+        ok, turned_why = go()
+        if not ok:
+            self.map.turn_around(name)
+            return False, f"{why}; the other side: {turned_why}"
+        return True, "reached the other side"
 
     # ------------------------------------------------------------------ manipulation
     def open_door(self, furniture, spot, context):
         ok, message = self.robot.manipulate("open-door", None, furniture, spot, context)
-        if not ok and self.mode == "semantic" and self.turned.get(furniture, 0) < self.options.max_turn_arounds:
-            # No door where the map puts the front: the object was likely seen from behind.
-            self.turned[furniture] = self.turned.get(furniture, 0) + 1
-            self.map.turn_around(furniture)
-            message += "; its estimate is turned around to try the other side"
+        if not ok and self.mode == "semantic":
+            # A door that does not open where the map puts the front: first look again (the estimate
+            # may just be a little off); the second time, the object was likely seen from behind:
+            # turn its estimate around; the third, turn it back.
+            failures = self.door_failures[furniture] = self.door_failures.get(furniture, 0) + 1
+            if failures in (2, 3):
+                self.map.turn_around(furniture)
+                self.facing_decided.add(furniture)
+                message += "; its estimate is turned around to try the other side"
         return ok, message
 
     def close_door(self, furniture, spot, context):
