@@ -338,7 +338,8 @@ def _check_parent_cycles(reader, objects):
             current = parents[current]
 
 
-def load_world(path):
+def read_yaml_file(path):
+    """The file's YAML data; WorldError naming the file when it cannot be read, parsed, or is empty."""
     try:
         with open(path, encoding="utf-8") as stream:
             data = yaml.safe_load(stream)
@@ -348,6 +349,11 @@ def load_world(path):
         raise WorldError(f"{path}: not valid YAML: {error}") from error
     if data is None:
         raise WorldError(f"{path}: empty file")
+    return data
+
+
+def load_world(path):
+    data = read_yaml_file(path)
     return world_from_dict(data, source=str(path))
 
 

@@ -11,9 +11,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
-import yaml
-
-from ..world import WorldError
+from ..world import WorldError, read_yaml_file
 
 DEFAULT_CLASSES = ["background", "refrigerator", "table", "drawer", "door"]
 
@@ -94,11 +92,4 @@ def mapping_from_dict(data, source="<memory>"):
 
 
 def load_mapping(path):
-    try:
-        with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
-    except OSError as error:
-        raise WorldError(f"{path}: cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise WorldError(f"{path}: not valid YAML: {error}") from error
-    return mapping_from_dict(data, str(path))
+    return mapping_from_dict(read_yaml_file(path), str(path))

@@ -9,11 +9,12 @@ detection starts a new instance, which is merged into a known object as soon as 
 found missing.  Spots are stored relative to their objects, so they move and turn with them.
 """
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Dict, List
 
 import numpy as np
 
 from ..geometry import Pose, wrap_angle
+from ..world import WorldObject
 
 
 @dataclass
@@ -151,7 +152,6 @@ class SemanticMap:
         while any(o.name == f"{base}-{index}" for o in self.world.objects):
             index += 1
         name = f"{base}-{index}"
-        from ..world import WorldObject
         if template:
             source = template[0]
             obj = WorldObject(name, observation.class_name, Pose.from_xyz_yaw(

@@ -10,7 +10,7 @@ import json
 import shutil
 import subprocess
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import List, Optional
 
 from .pddl import apply_action, holds
 from .planner import PlanningFailed
