@@ -147,3 +147,15 @@ def test_fetch_can_in_the_simulator(world, real, mode, expected):
     assert result.succeeded == expected, result.steps
     if not expected:
         assert result.status == "failed" and result.failed_actions
+
+
+def test_saved_map_is_an_annotated_world_to_start_from(world, tmp_path):
+    semantic_map = SemanticMap(world)
+    semantic_map.track(FRIDGE).belief = 0.1
+    semantic_map.observe([seen("refrigerator", 2.0, 1.0, np.pi / 2)], stamp=2.0)
+    semantic_map.observe([seen("table", 0.5, -1.0, 0.0)], stamp=2.0)  # far from the table: provisional
+    semantic_map.save(tmp_path / "map.yaml")
+    again = load_world(tmp_path / "map.yaml")
+    assert [o.name for o in again.objects] == [o.name for o in world.objects]  # provisional ones are not kept
+    assert again.object_pose(FRIDGE).position[:2] == pytest.approx([2.0, 1.0])
+    assert again.spot_pose("fridge-front-spot").position[:2] == pytest.approx([2.0, 1.92])
