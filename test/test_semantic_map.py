@@ -44,6 +44,8 @@ def test_spots_move_and_turn_with_their_object(world):
     semantic_map = SemanticMap(world)
     semantic_map.track(FRIDGE).belief = 0.1  # seen missing where the map had it
     semantic_map.observe([seen("refrigerator", 2.0, 1.0, np.pi / 2)], stamp=2.0)
+    assert semantic_map.object_pose(FRIDGE).position[0] == pytest.approx(5.72)  # once is not enough
+    semantic_map.observe([seen("refrigerator", 2.0, 1.0, np.pi / 2, stamp=2.1)], stamp=2.1)
     spot = semantic_map.spot_pose("fridge-front-spot")
     # 0.92 m in front of the fridge, facing it: the fridge now faces +y
     assert spot.position[:2] == pytest.approx([2.0, 1.92], abs=1e-9)
@@ -56,8 +58,9 @@ def test_far_detection_of_a_believed_object_is_provisional_until_the_object_is_m
     semantic_map = SemanticMap(world)
     report = semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0)], stamp=1.0)
     assert report.created == ["refrigerator-seen-1"]
+    semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0, stamp=1.1)], stamp=1.1)
     assert semantic_map.object_pose(FRIDGE).position[0] == pytest.approx(5.72)
-    for stamp in (2.0, 3.0):  # the fridge's place was in view twice, with no fridge
+    for stamp in (2.0, 3.0, 4.0):  # the fridge's place was in view three times, with no fridge
         semantic_map.negative_evidence([FRIDGE], set(), stamp)
     assert "refrigerator-seen-1" not in semantic_map.tracks  # merged: the fridge moved there
     assert semantic_map.track(FRIDGE).belief >= 0.5
@@ -152,7 +155,8 @@ def test_fetch_can_in_the_simulator(world, real, mode, expected):
 def test_saved_map_is_an_annotated_world_to_start_from(world, tmp_path):
     semantic_map = SemanticMap(world)
     semantic_map.track(FRIDGE).belief = 0.1
-    semantic_map.observe([seen("refrigerator", 2.0, 1.0, np.pi / 2)], stamp=2.0)
+    for stamp in (2.0, 2.1):
+        semantic_map.observe([seen("refrigerator", 2.0, 1.0, np.pi / 2, stamp=stamp)], stamp=stamp)
     semantic_map.observe([seen("table", 0.5, -1.0, 0.0)], stamp=2.0)  # far from the table: provisional
     semantic_map.save(tmp_path / "map.yaml")
     again = load_world(tmp_path / "map.yaml")

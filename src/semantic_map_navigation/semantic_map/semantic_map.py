@@ -2,11 +2,11 @@
 
 Objects start where the annotated world puts them.  A detection (a completed object pose with a
 confidence) is associated with the nearest object of its class within `gate`; its pose is then
-filtered with weights by confidence.  When no object of the class is near, the detection goes to an
-object of that class that the robot has recently failed to see where the map expected it (its
-belief fell under `relocate_below`): the object moved, and it is relocated.  Otherwise the
-detection starts a new instance, which is merged into a known object as soon as that object is
-found missing.  Spots are stored relative to their objects, so they move and turn with them.
+filtered with weights by confidence.  A confident detection far from every object of its class
+starts a provisional instance.  Once that instance has been seen `min_support` times and an
+object of its class has been found missing where the map had it (its belief fell under
+`relocate_below`), the object is relocated there: it moved.  Spots are stored relative to their
+objects, so they move and turn with them.
 """
 from dataclasses import dataclass, field
 from typing import Dict, List
@@ -43,7 +43,9 @@ class MapOptions:
     gate: float = 0.8  # m: a detection this near an object of its class is that object
     yaw_gate: float = np.radians(45.0)
     relocate_below: float = 0.35  # belief under which an object is taken to have moved
-    miss_factor: float = 0.5  # belief kept after each frame that should have shown the object but did not
+    miss_factor: float = 0.7  # belief kept after each frame that should have shown the object but did not
+    min_support: int = 2  # sightings of a provisional instance before it can relocate a missing object
+    bounds_margin: float = 0.1  # m a new instance's footprint may stick out of the world's bounds
     max_weight: float = 6.0  # cap, so a moved object's estimate still follows new evidence
     min_confidence: float = 0.1  # weaker detections (far, cut by the image border) are dropped
     relocate_confidence: float = 0.25  # a detection must be this sure to move an object or start one
@@ -95,6 +97,7 @@ class SemanticMap:
             name = self._associate(observation, report)
             if name is not None:
                 report.associated[str(index)] = name
+        self._merge_provisional(report)
         return report
 
     def _associate(self, observation, report):
@@ -108,18 +111,25 @@ class SemanticMap:
         if best is not None and best_distance <= options.gate:
             self._filter(best.name, observation)
             return best.name
-        if observation.confidence < options.relocate_confidence:
+        if observation.confidence < options.relocate_confidence or not self._fits(observation):
             return None
-        missing = [obj for obj in candidates if not self.tracks[obj.name].provisional
-                   and self.tracks[obj.name].belief < options.relocate_below]
-        if missing:
-            moved = min(missing, key=lambda obj: self.tracks[obj.name].belief)
-            self._relocate(moved.name, observation)
-            report.relocated.append(moved.name)
-            return moved.name
+        # Somewhere new: a provisional instance, which moves a missing object there only once it has
+        # been seen again (a single false detection must not carry the fridge across the room).
         name = self._new_instance(observation)
         report.created.append(name)
         return name
+
+    def _fits(self, observation):
+        """Could an object of this class stand there: its footprint inside the room's free floor?
+        (Walls and doors look like a white fridge to the camera; a fridge cannot stand in a wall.)"""
+        template = self._candidates(observation.class_name)
+        if not template:
+            return True
+        obj = template[0]
+        corners = np.array([[x, y, 0.0] for x in (obj.box_min[0], obj.box_max[0]) for y in (obj.box_min[1], obj.box_max[1])])
+        footprint = observation.pose.transform_points(corners)[:, :2]
+        margin = self.options.bounds_margin
+        return bool(np.all(footprint >= self.world.bounds_min - margin) and np.all(footprint <= self.world.bounds_max + margin))
 
     def _filter(self, name, observation):
         obj, track = self.world.object(name), self.tracks[name]
@@ -208,9 +218,9 @@ class SemanticMap:
         self._merge_provisional()
         return missed
 
-    def _merge_provisional(self):
+    def _merge_provisional(self, report=None):
         for name, track in list(self.tracks.items()):
-            if not track.provisional:
+            if not track.provisional or track.observations < self.options.min_support:
                 continue
             class_name = self.world.object(name).class_name
             missing = [obj for obj in self._candidates(class_name) if not self.tracks[obj.name].provisional
@@ -222,6 +232,9 @@ class SemanticMap:
             self._relocate(moved.name, Observation(class_name, seen.pose, track.belief, track.last_seen))
             self.world.objects.remove(seen)
             del self.tracks[name]
+            if report is not None:
+                report.relocated.append(moved.name)
+                report.associated = {k: (moved.name if v == name else v) for k, v in report.associated.items()}
 
     def save(self, path):
         """The updated map as an annotated world, loadable as the next run's annotated world."""
@@ -230,7 +243,7 @@ class SemanticMap:
         out.save(path)
 
 
-def expected_visible(semantic_map, camera_pose, camera, depth, min_pixels=200, depth_margin=0.2):
+def expected_visible(semantic_map, camera_pose, camera, depth, min_pixels=200, depth_margin=0.2, max_distance=3.5):
     """Names of tracked objects the camera should see in this frame: their box centre projects into
     the image, within range, and the depth there does not show something nearer in front of it.
     `camera` is a robot_profile.CameraModel; depth (H, W) in metres (NaN where unknown)."""
@@ -243,7 +256,7 @@ def expected_visible(semantic_map, camera_pose, camera, depth, min_pixels=200, d
         obj = semantic_map.world.object(name)
         centre = semantic_map.world.object_pose(name).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
         local = inverse.transform_points(centre[None])[0]
-        if not camera.min_range + 0.2 < local[2] < camera.max_range - 0.3:
+        if not camera.min_range + 0.2 < local[2] < min(camera.max_range - 0.3, max_distance):
             continue
         u = camera.fx * local[0] / local[2] + camera.cx
         v = camera.fy * local[1] / local[2] + camera.cy

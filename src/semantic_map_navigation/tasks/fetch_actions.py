@@ -18,6 +18,8 @@ MODES = ("semantic", "geometric")
 @dataclass
 class FetchOptions:
     find_frames: int = 3  # frames to look for an object where the map expects it
+    find_distance: float = 3.0  # m: farther than this, find-object first drives closer
+    find_standoff: float = 1.2  # m short of the object's spot it looks from
     look_around_step: float = np.radians(30.0)  # JSK turned the base 30 deg
     look_around_frames: int = 2
     look_around_places: int = 4  # places (from coverage waypoints) to turn around at
@@ -58,8 +60,16 @@ class FetchActions:
     def find_object(self, name, context):
         if self.mode == "geometric":
             return True, "geometric mode: the annotated world is taken as true"
+        x, y, _ = self.robot.base_pose()
+        centre = self._object_centre(name)
+        spots = [spot.name for spot in self.map.world.spots if spot.object_name == name]
+        if spots and np.hypot(centre[0] - x, centre[1] - y) > self.options.find_distance:
+            # Too far for the segmentation to be sure: look from partway along its spot instead.
+            ok, why = self._move_to_spot(name, spots[0], self.options.find_standoff, context)
+            if not ok:
+                LOG.info("find-object %s: looking from where the robot is (%s)", name, why)
         since = self.robot.now()
-        self.robot.look_at(self._object_centre(name), context)
+        self.robot.look_at(centre, context)
         self.robot.perceive(self.options.find_frames, context)
         if self._seen_since(name, since):
             return True, "seen where the map expects it"
