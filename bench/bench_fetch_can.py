@@ -38,7 +38,7 @@ def run_one(job):
     result = run_fetch_can(annotated, real, load_profile(robot), mode, segmenter, labels, seed=seed or 0)
     moved = float(np.linalg.norm(real.spot_pose("fridge-front-spot").position[:2]
                                  - annotated.spot_pose("fridge-front-spot").position[:2]))
-    last_failure = next((s[0] for s in reversed(result.steps) if s[1] != "succeeded"), "")
+    last_failure = next((s[0] for s in reversed(result.steps) if s[1] != "succeeded"), "sim-time limit")
     return dict(seed=seed, robot=robot, mode=mode, labels=labels, ok=result.succeeded, sim_time=result.sim_time,
                 wall=time.perf_counter() - start, moved=moved, ended_at=last_failure if not result.succeeded else "",
                 failed=[s[0] for s in result.steps if s[1] != "succeeded"])

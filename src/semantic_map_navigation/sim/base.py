@@ -49,27 +49,40 @@ class BaseDrive:
         self.blocked = ""
 
     # ------------------------------------------------------------------ commands
-    def set_goal(self, believed_pose, goal, now):
-        """Plan from where the robot believes it is; raises PlanningError for unreachable goals."""
+    def set_goal(self, believed_pose, goal, now, true_pose=None):
+        """Plan to a goal in the believed map frame; raises PlanningError for unreachable goals.
+
+        Obstacles are where the robot's sensors see them, relative to itself (as move_base's local
+        costmap has them): the path is planned on the real world from the true pose, to the goal
+        as the robot's belief places it, and handed to the controller in the believed frame.  A
+        robot whose belief has drifted (the humanoid, odometry only) so reaches the goal it
+        believes in without driving into what it can see.  Without `true_pose` the belief is
+        taken as true."""
         goal = np.array(goal, dtype=float)
+        true_pose = believed_pose if true_pose is None else true_pose
         try:
-            path = self._plan(believed_pose, goal)
+            path = self._plan(believed_pose, true_pose, goal)
         except PlanningError as error:
-            free = self._free_point_near(goal[:2]) if "blocked" in str(error) else None
+            free = self._free_point_near(_to_true(goal[None, :2], believed_pose, true_pose)[0]) \
+                if "blocked" in str(error) else None
             if free is None:
                 raise
-            goal[:2] = free
-            path = self._plan(believed_pose, goal)
+            goal[:2] = _to_true(free[None], true_pose, believed_pose)[0]
+            path = self._plan(believed_pose, true_pose, goal)
         self.goal = GoalState(goal, path, last_progress=now, recoveries_left=self.tolerance.recoveries)
         return self.goal
 
-    def _plan(self, believed_pose, goal):
+    def _plan(self, believed_pose, true_pose, goal):
         radius = self.profile.base_radius
+        goal_true = _to_true(goal[None, :2], believed_pose, true_pose)[0]
         try:
             # Keep a margin from obstacles where there is room; tight spots get the bare radius.
-            return plan_path(self.grid, believed_pose[:2], goal[:2], radius + self.safety_margin)
+            path = plan_path(self.grid, true_pose[:2], goal_true, radius + self.safety_margin)
         except PlanningError:
-            return plan_path(self.grid, believed_pose[:2], goal[:2], radius)
+            path = plan_path(self.grid, true_pose[:2], goal_true, radius)
+        path = _to_true(path, true_pose, believed_pose)
+        path[0], path[-1] = believed_pose[:2], goal[:2]
+        return path
 
     def _free_point_near(self, xy):
         cells = np.argwhere(self.grid.free_for(self.profile.base_radius + 0.02))
@@ -160,7 +173,7 @@ class BaseDrive:
                 if goal.recoveries_left > 0:  # move_base's recovery: stop, re-plan from here
                     goal.recoveries_left -= 1
                     try:
-                        goal.path, goal.last_progress, replanned = self._plan(believed_pose, goal.goal), now, True
+                        goal.path, goal.last_progress, replanned = self._plan(believed_pose, true_pose, goal.goal), now, True
                     except PlanningError:
                         pass
                 if not replanned:
@@ -168,6 +181,16 @@ class BaseDrive:
             return np.zeros(3)
         self.blocked = ""
         return self.velocity.copy()
+
+
+def _to_true(points, believed_pose, true_pose):
+    """Points (N, 2) given in the frame where the robot believes it is at `believed_pose`, expressed
+    where it truly is at `true_pose` (both x, y, yaw); swap the poses for the way back."""
+    turn = true_pose[2] - believed_pose[2]
+    c, s = np.cos(turn), np.sin(turn)
+    relative = np.asarray(points, dtype=float) - believed_pose[:2]
+    rotated = np.stack([c * relative[:, 0] - s * relative[:, 1], s * relative[:, 0] + c * relative[:, 1]], axis=1)
+    return rotated + true_pose[:2]
 
 
 def integrate(pose, velocity, dt):

@@ -36,7 +36,8 @@ class SimRobot:
     def move_to(self, x, y, yaw, context):
         """The simulator's move_base (goal tolerance and recovery included, as sim_node serves it)."""
         try:
-            goal = self.sim.base.set_goal(self.sim.believed_pose(), np.array([x, y, yaw]), self.sim.time)
+            goal = self.sim.base.set_goal(self.sim.believed_pose(), np.array([x, y, yaw]), self.sim.time,
+                                          self.sim.true_pose)
         except PlanningError as error:
             return False, f"no path: {error}"
         self._run(self.move_timeout, context, until=lambda: goal.status != "active")
