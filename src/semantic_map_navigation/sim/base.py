@@ -47,6 +47,9 @@ class BaseDrive:
         self.cmd_vel = np.zeros(3)
         self.cmd_vel_until = -np.inf
         self.blocked = ""
+        self.backing_time = 1.5  # s of backing off an obstacle before a recovery re-plan
+        self.backing_until = -np.inf
+        self.replan_after_backing = False
 
     # ------------------------------------------------------------------ commands
     def set_goal(self, believed_pose, goal, now, true_pose=None):
@@ -70,6 +73,7 @@ class BaseDrive:
             goal[:2] = _to_true(free[None], true_pose, believed_pose)[0]
             path = self._plan(believed_pose, true_pose, goal)
         self.goal = GoalState(goal, path, last_progress=now, recoveries_left=self.tolerance.recoveries)
+        self.backing_until, self.replan_after_backing = -np.inf, False
         return self.goal
 
     def _plan(self, believed_pose, true_pose, goal):
@@ -152,10 +156,31 @@ class BaseDrive:
             point = ends[i]
         return path[-1]
 
+    def _away_from_obstacles(self, true_pose, speed=0.1, probe=0.03):
+        """A slow base-frame velocity up the clearance gradient (directly away from the nearest obstacle)."""
+        offsets = np.array([[probe, 0.0], [-probe, 0.0], [0.0, probe], [0.0, -probe]])
+        values = self.grid.clearance_at(true_pose[:2] + offsets)
+        gradient = np.array([values[0] - values[1], values[2] - values[3]])
+        norm = np.linalg.norm(gradient)
+        if norm < 1e-9:
+            return np.zeros(3)
+        world = gradient / norm * speed
+        c, s = np.cos(true_pose[2]), np.sin(true_pose[2])
+        return np.array([c * world[0] + s * world[1], -s * world[0] + c * world[1], 0.0])
+
     def step(self, true_pose, believed_pose, now, dt):
         """Advance one step: returns the base-frame velocity to apply to the true pose this step."""
         desired = np.zeros(3)
-        if self.goal is not None and self.goal.status == "active":
+        if self.goal is not None and self.goal.status == "active" and now < self.backing_until:
+            desired = self._away_from_obstacles(true_pose)
+        elif self.goal is not None and self.goal.status == "active":
+            if self.replan_after_backing:
+                self.replan_after_backing = False
+                try:
+                    self.goal.path, self.goal.last_progress = self._plan(believed_pose, true_pose, self.goal.goal), now
+                except PlanningError as error:
+                    self.goal.status, self.goal.text = "aborted", f"{self.blocked}; then {error}"
+                    return np.zeros(3)
             desired = self._desired_velocity(believed_pose, now)
         elif now < self.cmd_vel_until:
             desired = self.cmd_vel
@@ -168,15 +193,12 @@ class BaseDrive:
             self.velocity = np.zeros(3)
             self.blocked = f"the base would collide at ({next_pose[0]:.2f}, {next_pose[1]:.2f})"
             goal = self.goal
-            if goal is not None and goal.status == "active":
-                replanned = False
-                if goal.recoveries_left > 0:  # move_base's recovery: stop, re-plan from here
+            if goal is not None and goal.status == "active" and now >= self.backing_until:
+                if goal.recoveries_left > 0:  # move_base's recovery: back off the obstacle, re-plan
                     goal.recoveries_left -= 1
-                    try:
-                        goal.path, goal.last_progress, replanned = self._plan(believed_pose, true_pose, goal.goal), now, True
-                    except PlanningError:
-                        pass
-                if not replanned:
+                    self.backing_until, self.replan_after_backing = now + self.backing_time, True
+                    goal.last_progress = now + self.backing_time
+                else:
                     goal.status, goal.text = "aborted", self.blocked
             return np.zeros(3)
         self.blocked = ""

@@ -17,9 +17,9 @@ MODES = ("semantic", "geometric")
 
 @dataclass
 class FetchOptions:
-    find_frames: int = 3  # frames to look for an object where the map expects it
+    find_frames: int = 5  # frames to look for an object where the map expects it
     find_distance: float = 3.0  # m: farther than this, find-object first drives closer
-    find_standoff: float = 1.2  # m short of the object's spot it looks from
+    find_standoffs: tuple = (1.2, 0.6)  # m short of the object's spot it tries to look from
     look_around_step: float = np.radians(30.0)  # JSK turned the base 30 deg
     look_around_frames: int = 2
     look_around_places: int = 4  # places (from coverage waypoints) to turn around at
@@ -64,10 +64,13 @@ class FetchActions:
         centre = self._object_centre(name)
         spots = [spot.name for spot in self.map.world.spots if spot.object_name == name]
         if spots and np.hypot(centre[0] - x, centre[1] - y) > self.options.find_distance:
-            # Too far for the segmentation to be sure: look from partway along its spot instead.
-            ok, why = self._move_to_spot(name, spots[0], self.options.find_standoff, context)
-            if not ok:
-                LOG.info("find-object %s: looking from where the robot is (%s)", name, why)
+            # Too far for the segmentation to be sure: look from partway along its spot instead,
+            # as far back as there is room (furniture may stand between the spot and the robot).
+            for standoff in self.options.find_standoffs:
+                ok, why = self._move_to_spot(name, spots[0], standoff, context)
+                if ok:
+                    break
+                LOG.info("find-object %s: no view from %.1f m short of %s (%s)", name, standoff, spots[0], why)
         since = self.robot.now()
         self.robot.look_at(centre, context)
         self.robot.perceive(self.options.find_frames, context)
