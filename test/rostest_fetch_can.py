@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: the fetch-can task ends as expected (~expect: succeeded | failed) within ~max_sim_time
 seconds of sim time; on success the real (simulated) world has the can on the table, and the
-semantic map's services answer for the fridge and its spot."""
+semantic map's services answer for the fridge and its spot.  ~expect_in_steps: words that some
+step's outcome message must hold (why it failed)."""
 import json
 import sys
 import unittest
@@ -41,6 +42,9 @@ class FetchCanTest(unittest.TestCase):
         expect = rospy.get_param("~expect", "succeeded")
         steps = "\n".join(" ".join([s[0], s[2], s[3]]) for s in self.result.get("steps", []))
         self.assertEqual(self.result["status"], expect, f"{self.result['message']}\n{steps}")
+        words = rospy.get_param("~expect_in_steps", "")
+        if words:
+            self.assertIn(words, steps)
         can = next((o for o in self.world["objects"] if o["name"] == CAN), None)
         on_table = can is not None and can.get("parent") == TABLE
         self.assertEqual(on_table, expect == "succeeded", f"can in the real world: {can}")
