@@ -29,3 +29,11 @@ def test_float_image_round_trip_with_many_channels():
     assert msg.encoding == "32FC5" and msg.step == 6 * 4 * 5
     back = np.frombuffer(msg.data, dtype="<f4").reshape(4, 6, 5)
     np.testing.assert_array_equal(back, proba)
+
+
+def test_goal_status_names_words_for_every_actionlib_state():
+    from actionlib_msgs.msg import GoalStatus
+    assert messages.goal_status_name(GoalStatus.SUCCEEDED) == "succeeded"
+    assert messages.goal_status_name(GoalStatus.ABORTED) == "aborted"
+    assert messages.goal_status_name(GoalStatus.LOST) == "lost"
+    assert messages.goal_status_name(42) == "status 42"

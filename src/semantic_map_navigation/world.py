@@ -130,6 +130,11 @@ class World:
             pose = obj.pose.compose(pose)
         return pose
 
+    def box_centre(self, name):
+        """The centre of the object's box in the world frame."""
+        obj = self.object(name)
+        return self.object_pose(name).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
+
     def spot_pose(self, name):
         spot = self.spot(name)
         return self.object_pose(spot.object_name).compose(spot.pose)

@@ -179,6 +179,9 @@ class BodysetLink(Coords):
 
     def __init__(self, matrix=None, bodies=(), name=None):
         super().__init__(matrix, name)
+        self.set_bodies(bodies)
+
+    def set_bodies(self, bodies):
         self.link_bodies = list(bodies)
         if self.link_bodies:  # irteusgl attaches only the first body; the others hang from it
             self.assoc(self.link_bodies[0])

@@ -644,7 +644,6 @@ def _define_geometry_classes(interp):
         ":locate": lambda o, a: o.locate(a[0], _frame_arg(a, 1)),
         ":translate": lambda o, a: o.translate(a[0], _frame_arg(a, 1)),
         ":rotate": lambda o, a: o.rotate(a[0], a[1], _frame_arg(a, 2)),
-        ":assoc": lambda o, a: o.assoc(a[0]),
     }
     for selector, function in simple.items():
         def wrapped(obj, args, function=function):
@@ -698,11 +697,10 @@ def _define_geometry_classes(interp):
             obj.local = _coords_matrix(positional[0]).copy()
         name = keywords.get(":name")
         obj.name = str(name).lstrip(":") if name is not None else None
-        obj.link_bodies = _listify(keywords.get(":bodies"))
-        if not all(isinstance(body, geo.Body) for body in obj.link_bodies):
+        bodies = _listify(keywords.get(":bodies"))
+        if not all(isinstance(body, geo.Body) for body in bodies):
             raise ValueError("bodyset-link :bodies holds something that is not a body")
-        if obj.link_bodies:  # as irteusgl does: the other bodies must be attached to the first
-            obj.assoc(obj.link_bodies[0])
+        obj.set_bodies(bodies)
         return obj
 
     @method("cascaded-link", ":init")

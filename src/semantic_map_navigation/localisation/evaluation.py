@@ -40,8 +40,7 @@ def true_boxes(world):
         if obj.class_name is None:
             continue
         pose = world.object_pose(obj.name)
-        out.append((world.class_id(obj.class_name), obj.name,
-                    pose.transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0], pose.yaw))
+        out.append((world.class_id(obj.class_name), obj.name, world.box_centre(obj.name), pose.yaw))
     return out
 
 

@@ -3,6 +3,7 @@ import copy
 
 import numpy as np
 import rospy
+from actionlib_msgs.msg import GoalStatus
 from cv_bridge import CvBridge
 from geometry_msgs.msg import Pose as PoseMsg, TransformStamped, Vector3
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
@@ -17,6 +18,14 @@ _BRIDGE = CvBridge()
 CLOUD_FIELDS = [PointField("x", 0, PointField.FLOAT32, 1), PointField("y", 4, PointField.FLOAT32, 1),
                 PointField("z", 8, PointField.FLOAT32, 1), PointField("rgb", 12, PointField.FLOAT32, 1)]
 CLOUD_DTYPE = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<u4")])
+_GOAL_STATUS_NAMES = {getattr(GoalStatus, name): name.lower() for name in
+                      ("PENDING", "ACTIVE", "PREEMPTED", "SUCCEEDED", "ABORTED", "REJECTED", "PREEMPTING",
+                       "RECALLING", "RECALLED", "LOST")}
+
+
+def goal_status_name(state):
+    """actionlib's GoalStatus code as a word ('succeeded', 'aborted', ...)."""
+    return _GOAL_STATUS_NAMES.get(state, f"status {state}")
 
 
 def header(frame_id, stamp_seconds):

@@ -55,7 +55,7 @@ class RosRobot:
                 self.move_base.cancel_goal()
                 return False, "stopped (timeout or preemption)"
         state = self.move_base.get_state()
-        return state == GoalStatus.SUCCEEDED, self.move_base.get_goal_status_text() or GoalStatus.to_string(state)
+        return state == GoalStatus.SUCCEEDED, self.move_base.get_goal_status_text() or messages.goal_status_name(state)
 
     def look_at(self, point, context):
         x, y, yaw = self.base_pose()

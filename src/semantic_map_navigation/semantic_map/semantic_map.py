@@ -13,6 +13,7 @@ from typing import Dict, List
 
 import numpy as np
 
+from ..camera_geometry import project_to_pixels
 from ..geometry import Pose, wrap_angle
 from ..world import WorldObject
 
@@ -254,21 +255,22 @@ def expected_visible(semantic_map, camera_pose, camera, depth, min_pixels=200, d
         if track.provisional:
             continue
         obj = semantic_map.world.object(name)
-        centre = semantic_map.world.object_pose(name).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
-        local = inverse.transform_points(centre[None])[0]
-        if not camera.min_range + 0.2 < local[2] < min(camera.max_range - 0.3, max_distance):
+        local = inverse.transform_points(semantic_map.world.box_centre(name)[None])
+        if not camera.min_range + 0.2 < local[0, 2] < min(camera.max_range - 0.3, max_distance):
             continue
-        u = camera.fx * local[0] / local[2] + camera.cx
-        v = camera.fy * local[1] / local[2] + camera.cy
-        half = 0.5 * min_pixels ** 0.5
+        inside, pixel, _ = project_to_pixels(local, camera)
+        if len(inside) == 0:
+            continue
+        v, u = divmod(int(pixel[0]), camera.width)
+        half = int(0.5 * min_pixels ** 0.5)
         if not (half <= u < width - half and half <= v < height - half):
             continue
-        window = depth[int(v - half):int(v + half) + 1, int(u - half):int(u + half) + 1]
+        window = depth[v - half:v + half + 1, u - half:u + half + 1]
         valid = window[np.isfinite(window)]
         if valid.size < 0.3 * window.size:
             continue
         # Seen through to the object's place (nothing much nearer in front): it should show.
-        if np.median(valid) >= local[2] - depth_margin - 0.5 * float(np.max(obj.dimensions[:2])):
+        if np.median(valid) >= local[0, 2] - depth_margin - 0.5 * float(np.max(obj.dimensions[:2])):
             names.append(name)
     return names
 

@@ -49,6 +49,7 @@ class FetchActions:
 
     def _object_centre(self, name):
         obj = self.map.world.object(name)
+        # the pose from the map (the ROS client's world holds only the annotated poses)
         centre = self.map.object_pose(name).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
         centre[2] = min(self.options.look_height, obj.box_max[2])
         return centre
