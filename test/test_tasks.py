@@ -117,6 +117,20 @@ def test_graph_round_trips_through_json_and_dot(graph, tmp_path):
         kind == "failure" for *_, kind in graph.arcs())
 
 
+def _graph_arcs_from(directory):
+    import os
+    os.chdir(directory)  # in a pool worker: every planner shares this working directory
+    return build_graph(load_pddl(DOMAIN, PROBLEM), Planner()).arcs()
+
+
+def test_planners_running_at_once_in_one_directory_do_not_mix_their_tasks(graph, tmp_path):
+    from multiprocessing import get_context
+    with get_context("spawn").Pool(2) as pool:
+        results = pool.map(_graph_arcs_from, [str(tmp_path)] * 6, chunksize=1)
+    assert all(arcs == graph.arcs() for arcs in results)
+    assert list(tmp_path.iterdir()) == []  # and nothing is left behind there
+
+
 def test_unsolvable_problem_gives_a_dead_end(tmp_path):
     problem_path = tmp_path / "p.pddl"
     problem_path.write_text(PROBLEM.read_text().replace("(has-door room73b2-hitachi-fiesta-refrigerator)", ""))

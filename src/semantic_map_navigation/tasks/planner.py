@@ -4,6 +4,7 @@ unified-planning parses the PDDL text this package writes, so a domain it reject
 such; Fast Downward ships as a binary in the up-fast-downward wheel, so nothing is built here.
 """
 import logging
+import os
 
 from .pddl import PddlError, apply_action, applicable, domain_text, holds, problem_text
 
@@ -21,6 +22,20 @@ def _environment():
     return environment
 
 
+def _oneshot_engine(name):
+    """The engine, with Fast Downward's intermediate task file kept in the call's own temporary
+    directory: by default its translator writes output.sas to the working directory, where two
+    planners running at once (two nodes, a parallel benchmark) read each other's task."""
+    from unified_planning.shortcuts import OneshotPlanner
+    engine = OneshotPlanner(name=name)
+    base_cmd = getattr(engine, "_base_cmd", None)
+    if base_cmd is not None:
+        def private_sas_file(plan_filename):
+            return base_cmd(plan_filename) + ["--sas-file", os.path.join(os.path.dirname(plan_filename), "output.sas")]
+        engine._base_cmd = private_sas_file
+    return engine
+
+
 class Planner:
     def __init__(self, engine="fast-downward", timeout=30.0):
         self.engine, self.timeout = engine, timeout
@@ -30,7 +45,6 @@ class Planner:
         """[(action, (args...))] from `state` (default: the problem's init) to its goal."""
         from unified_planning.engines import PlanGenerationResultStatus
         from unified_planning.io import PDDLReader
-        from unified_planning.shortcuts import OneshotPlanner
 
         state = problem.init if state is None else frozenset(state)
         if holds(problem.goal, state, problem):
@@ -42,7 +56,7 @@ class Planner:
         except Exception as error:  # the parser raises its own exception types
             raise PddlError(f"{problem.domain.source}: unified-planning cannot parse the domain: {error}") from error
         self.calls += 1
-        with OneshotPlanner(name=self.engine) as engine:
+        with _oneshot_engine(self.engine) as engine:
             result = engine.solve(up_problem, timeout=self.timeout)
         solved = (PlanGenerationResultStatus.SOLVED_SATISFICING, PlanGenerationResultStatus.SOLVED_OPTIMALLY)
         if result.status not in solved or result.plan is None:
