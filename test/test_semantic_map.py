@@ -163,3 +163,58 @@ def test_saved_map_is_an_annotated_world_to_start_from(world, tmp_path):
     assert [o.name for o in again.objects] == [o.name for o in world.objects]  # provisional ones are not kept
     assert again.object_pose(FRIDGE).position[:2] == pytest.approx([2.0, 1.0])
     assert again.spot_pose("fridge-front-spot").position[:2] == pytest.approx([2.0, 1.92])
+
+
+def test_turning_an_estimate_keeps_its_box_where_it_was_seen(world):
+    semantic_map = SemanticMap(world)
+    centre = semantic_map.world.box_centre(FRIDGE)
+    yaw = semantic_map.object_pose(FRIDGE).yaw
+    semantic_map.turn_around(FRIDGE)
+    # The fridge's origin lies 4 cm off its box centre: turning about the origin would move the box 9 cm.
+    assert semantic_map.world.box_centre(FRIDGE)[:2] == pytest.approx(centre[:2], abs=1e-9)
+    assert np.cos(semantic_map.object_pose(FRIDGE).yaw - yaw - np.pi) == pytest.approx(1.0)
+    assert semantic_map.track(FRIDGE).facing_decided
+
+
+def test_a_detection_where_the_object_cannot_stand_is_rejected(world):
+    semantic_map = SemanticMap(world)
+    before = semantic_map.object_pose(FRIDGE).position.copy()
+    # 0.5 m from the believed fridge, but its footprint would stick 0.4 m out through the wall.
+    report = semantic_map.observe([seen("refrigerator", 6.2, 1.48, np.pi, confidence=1.0)], stamp=1.0)
+    assert report.rejected == ["0"] and report.associated == {} and report.created == []
+    assert semantic_map.object_pose(FRIDGE).position == pytest.approx(before)
+
+
+class _StopsShortRobot:
+    """move_base that 'succeeds' 0.3 m short of goals near `blocked` (as navfn moves a goal that lies
+    in an obstacle to free space nearby), and reaches every other goal."""
+
+    def __init__(self, blocked):
+        self.blocked, self.pose = np.asarray(blocked), (0.0, 0.0, 0.0)
+
+    def move_to(self, x, y, yaw, context):
+        short = np.hypot(x - self.blocked[0], y - self.blocked[1]) < 0.2
+        self.pose = (x + 0.3 if short else x, y, yaw)
+        return True, "goal reached"
+
+    def base_pose(self):
+        return self.pose
+
+
+class _NeverStop:
+    @staticmethod
+    def should_stop():
+        return False
+
+
+def test_a_spot_move_base_only_gets_near_is_tried_from_the_other_side(world):
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+    semantic_map = SemanticMap(world)
+    blocked = semantic_map.spot_pose("table-front-spot").position[:2]
+    robot = _StopsShortRobot(blocked)
+    actions = FetchActions(robot, semantic_map)
+    ok, message = actions._move_to_spot(TABLE, "table-front-spot", 0.0, _NeverStop())
+    assert ok and message == "reached the other side"
+    spot = semantic_map.spot_pose("table-front-spot")  # the table's estimate is turned: the spot is free
+    assert np.hypot(spot.position[0] - blocked[0], spot.position[1] - blocked[1]) > 1.0
+    assert robot.pose[:2] == pytest.approx(spot.position[:2])

@@ -46,7 +46,7 @@ class MapOptions:
     relocate_below: float = 0.35  # belief under which an object is taken to have moved
     miss_factor: float = 0.7  # belief kept after each frame that should have shown the object but did not
     min_support: int = 2  # sightings of a provisional instance before it can relocate a missing object
-    bounds_margin: float = 0.1  # m a new instance's footprint may stick out of the world's bounds
+    bounds_margin: float = 0.15  # m an observed footprint may stick out of the world's bounds
     max_weight: float = 6.0  # cap, so a moved object's estimate still follows new evidence
     min_confidence: float = 0.1  # weaker detections (far, cut by the image border) are dropped
     relocate_confidence: float = 0.25  # a detection must be this sure to move an object or start one
@@ -58,6 +58,7 @@ class MapOptions:
 class UpdateReport:
     associated: Dict[str, str] = field(default_factory=dict)  # observation index -> object name
     relocated: List[str] = field(default_factory=list)
+    rejected: List[str] = field(default_factory=list)  # observation indices placed where the object cannot stand
     created: List[str] = field(default_factory=list)
     missed: List[str] = field(default_factory=list)
 
@@ -95,6 +96,9 @@ class SemanticMap:
                 continue
             if not (np.all(np.isfinite(observation.pose.position)) and np.all(np.isfinite(observation.pose.orientation))):
                 continue
+            if not self._fits(observation):
+                report.rejected.append(str(index))
+                continue
             name = self._associate(observation, report)
             if name is not None:
                 report.associated[str(index)] = name
@@ -112,7 +116,7 @@ class SemanticMap:
         if best is not None and best_distance <= options.gate:
             self._filter(best.name, observation)
             return best.name
-        if observation.confidence < options.relocate_confidence or not self._fits(observation):
+        if observation.confidence < options.relocate_confidence:
             return None
         # Somewhere new: a provisional instance, which moves a missing object there only once it has
         # been seen again (a single false detection must not carry the fridge across the room).
@@ -200,9 +204,16 @@ class SemanticMap:
         """Turn an object's estimate by 180 deg.  Completion takes the face a camera sees for the
         front; seen from behind, an object is estimated facing the wrong way, and only acting on it
         (a door that is not there to open) tells."""
+        return self.turn(name, np.pi)
+
+    def turn(self, name, angle):
+        """Turn an object's estimate by `angle` about its box centre (what the camera measured; the
+        origin may lie off it, as the fridge's does)."""
         obj = self.world.object(name)
-        obj.pose = Pose.from_xyz_yaw(obj.pose.position[0], obj.pose.position[1], obj.pose.position[2],
-                                     wrap_angle(obj.pose.yaw + np.pi))
+        centre = self.world.box_centre(name)
+        yaw = wrap_angle(obj.pose.yaw + angle)
+        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points((((obj.box_min + obj.box_max) / 2.0))[None])[0]
+        obj.pose = Pose.from_xyz_yaw(centre[0] - offset[0], centre[1] - offset[1], obj.pose.position[2], yaw)
         if name in self.tracks:
             self.tracks[name].facing_decided = True
         return True

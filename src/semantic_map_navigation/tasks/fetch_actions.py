@@ -23,12 +23,17 @@ class FetchOptions:
     look_around_step: float = np.radians(30.0)  # JSK turned the base 30 deg
     look_around_frames: int = 2
     look_around_places: int = 4  # places (from coverage waypoints) to turn around at
+    look_around_spacing: float = 1.0  # m: a place this near one already looked from adds little
     look_height: float = 0.7  # m: where the head looks at the furniture
     standoff: float = 0.6  # m short of the spot where the robot stops to look at the object whole
     refine_views: int = 5  # frames taken there to correct the object's pose
     refine_threshold: float = 0.03  # m: the spot moved this much after the check: approach again
     refine_yaw_threshold: float = np.radians(3.0)
     max_refinements: int = 3
+    # move_base may end a goal short of a spot it cannot stand on (navfn moves a blocked goal to free
+    # space nearby): ending farther than this from the spot counts as not reaching it.
+    arrival_xy: float = 0.08  # m
+    arrival_yaw: float = np.radians(8.0)
 
 
 class FetchActions:
@@ -86,17 +91,14 @@ class FetchActions:
             return False, "geometric mode does not look"
         since = self.robot.now()
         options = self.options
-        places, visited = [None] + self.look_places, 0
-        for place in places:
-            if visited > options.look_around_places:
-                break
-            if place is not None:
-                ok, why = self.robot.move_to(*place, context)
+        looked_from = []
+        while len(looked_from) <= options.look_around_places:
+            if looked_from:
+                ok, why = self._go_look_elsewhere(looked_from, context)
                 if not ok:
-                    LOG.info("look-around: cannot reach %s: %s", np.round(place, 2), why)
-                    continue
-            visited += 1
+                    break
             x, y, yaw = self.robot.base_pose()
+            looked_from.append((x, y))
             for turn in range(int(round(2 * np.pi / options.look_around_step))):
                 if context.should_stop():
                     return False, "stopped"
@@ -108,7 +110,26 @@ class FetchActions:
                 self.robot.perceive(options.look_around_frames, context)
                 if self._seen_since(name, since):
                     return True, f"found after turning {np.degrees(turn * options.look_around_step):.0f} deg"
-        return False, f"not found from {visited} places"
+        return False, f"not found from {len(looked_from)} places"
+
+    def _go_look_elsewhere(self, looked_from, context):
+        """Drive to the nearest look place away from those already looked from.  Furniture that moved
+        may stand on a place: then try partway back towards the robot."""
+        far = [place for place in self.look_places
+               if all(np.hypot(place[0] - px, place[1] - py) > self.options.look_around_spacing for px, py in looked_from)]
+        x, y, _ = self.robot.base_pose()
+        for place in sorted(far, key=lambda p: np.hypot(p[0] - x, p[1] - y)):
+            for fraction in (1.0, 0.6):
+                goal = (x + fraction * (place[0] - x), y + fraction * (place[1] - y), place[2])
+                if any(np.hypot(goal[0] - px, goal[1] - py) <= self.options.look_around_spacing for px, py in looked_from):
+                    break
+                ok, why = self.robot.move_to(*goal, context)
+                if ok:
+                    return True, why
+                LOG.info("look-around: cannot reach %s: %s", np.round(goal, 2), why)
+                if context.should_stop():
+                    return False, "stopped"
+        return False, "no look place left"
 
     # ------------------------------------------------------------------ motion
     def approach_to(self, name, spot, context):
@@ -152,16 +173,32 @@ class FetchActions:
             pose = self.map.spot_pose(spot)
             x = pose.position[0] - standoff * np.cos(pose.yaw)
             y = pose.position[1] - standoff * np.sin(pose.yaw)
-            return self.robot.move_to(x, y, pose.yaw, context)
-        ok, why = go()
-        if ok or standoff > 0.0 or name in self.facing_decided or context.should_stop():
+            ok, why = self.robot.move_to(x, y, pose.yaw, context)
+            return ok, why, self._distance_from(x, y, pose.yaw) if ok else np.inf
+
+        ok, why, off = go()
+        arrived = ok and off <= self.options.arrival_xy
+        if ok and not arrived:
+            LOG.info("%s: move_base ended %.2f m from the goal", spot, off)
+        if arrived or standoff > 0.0 or name in self.facing_decided or context.should_stop():
             return ok, why
+        if ok:
+            why = f"stopped {off * 100:.0f} cm from the spot (it is blocked)"
         self.map.turn_around(name)
-        ok, turned_why = go()
-        if not ok:
-            self.map.turn_around(name)
-            return False, f"{why}; the other side: {turned_why}"
-        return True, "reached the other side"
+        turned_ok, turned_why, turned_off = go()
+        if turned_ok and turned_off <= off:
+            return True, "reached the other side" if turned_off <= self.options.arrival_xy else turned_why
+        self.map.turn_around(name)
+        if ok:  # the first side was nearer: back there
+            back_ok, back_why, _ = go()
+            return back_ok, back_why
+        return False, f"{why}; the other side: {turned_why}"
+
+    def _distance_from(self, x, y, yaw):
+        """How far (m) the base ended from a goal; infinite when it faces the wrong way."""
+        bx, by, byaw = self.robot.base_pose()
+        distance = float(np.hypot(bx - x, by - y))
+        return distance if abs(wrap_angle(byaw - yaw)) <= self.options.arrival_yaw else np.inf
 
     # ------------------------------------------------------------------ manipulation
     def open_door(self, furniture, spot, context):
@@ -169,9 +206,10 @@ class FetchActions:
         if not ok and self.mode == "semantic":
             # A door that does not open where the map puts the front: first look again (the estimate
             # may just be a little off); the second time, the object was likely seen from behind:
-            # turn its estimate around; the third, turn it back.
+            # turn its estimate around and keep it so (a look from the front cannot tell either);
+            # the fourth time, turn it back.
             failures = self.door_failures[furniture] = self.door_failures.get(furniture, 0) + 1
-            if failures in (2, 3):
+            if failures in (2, 4):
                 self.map.turn_around(furniture)
                 self.facing_decided.add(furniture)
                 message += "; its estimate is turned around to try the other side"

@@ -47,7 +47,7 @@ def run_fetch_can(annotated, real, profile, mode="semantic", segmenter=None, lab
     perception = Perception(semantic_map, localiser, sim.camera, segmenter if labels == "model" else None,
                             proba_threshold=proba_threshold)
     robot = SimRobot(sim, perception, labels=labels)
-    places = coverage_waypoints(annotated, step=1.5)
+    places = coverage_waypoints(annotated, step=1.0)
     actions = FetchActions(robot, semantic_map, mode, look_places=places)
     executor = TaskExecutor(graph, actions.table(), default_timeout=600.0, max_retries=1)
 
