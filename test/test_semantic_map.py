@@ -218,3 +218,35 @@ def test_a_spot_move_base_only_gets_near_is_tried_from_the_other_side(world):
     spot = semantic_map.spot_pose("table-front-spot")  # the table's estimate is turned: the spot is free
     assert np.hypot(spot.position[0] - blocked[0], spot.position[1] - blocked[1]) > 1.0
     assert robot.pose[:2] == pytest.approx(spot.position[:2])
+
+
+class _RecordingRobot(_StopsShortRobot):
+    def __init__(self, pose):
+        super().__init__(blocked=(np.inf, np.inf))
+        self.pose, self.goals, self.looks = pose, [], 0
+
+    def move_to(self, x, y, yaw, context):
+        self.goals.append((x, y, yaw))
+        return super().move_to(x, y, yaw, context)
+
+    def now(self):
+        return 0.0
+
+    def look_at(self, point, context):
+        return True
+
+    def perceive(self, frames, context):
+        self.looks += frames
+        return frames
+
+
+def test_find_object_steps_back_when_the_object_would_overflow_the_view(world):
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+    semantic_map = SemanticMap(world)
+    spot = semantic_map.spot_pose("table-front-spot")
+    robot = _RecordingRobot((spot.position[0], spot.position[1], spot.yaw))  # 0.95 m from the table's centre
+    ok, _ = FetchActions(robot, semantic_map).find_object(TABLE, _NeverStop())
+    assert not ok and robot.looks == 5  # nothing was detected: the fake robot sees nothing
+    back = np.array(robot.goals[0][:2])
+    assert np.linalg.norm(back - spot.position[:2]) == pytest.approx(1.2)  # the first stand-off
+    assert semantic_map.track(TABLE).belief < 0.35  # marked missing

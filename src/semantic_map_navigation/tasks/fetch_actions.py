@@ -20,6 +20,7 @@ class FetchOptions:
     find_frames: int = 5  # frames to look for an object where the map expects it
     find_distance: float = 3.0  # m: farther than this, find-object first drives closer
     find_standoffs: tuple = (1.2, 0.6)  # m short of the object's spot it tries to look from
+    find_nearest: float = 1.3  # m: nearer than this, find-object first steps back
     look_around_step: float = np.radians(30.0)  # JSK turned the base 30 deg
     look_around_frames: int = 2
     look_around_places: int = 4  # places (from coverage waypoints) to turn around at
@@ -69,9 +70,11 @@ class FetchActions:
         x, y, _ = self.robot.base_pose()
         centre = self._object_centre(name)
         spots = [spot.name for spot in self.map.world.spots if spot.object_name == name]
-        if spots and np.hypot(centre[0] - x, centre[1] - y) > self.options.find_distance:
-            # Too far for the segmentation to be sure: look from partway along its spot instead,
-            # as far back as there is room (furniture may stand between the spot and the robot).
+        distance = np.hypot(centre[0] - x, centre[1] - y)
+        if spots and not self.options.find_nearest < distance <= self.options.find_distance:
+            # Too far for the segmentation to be sure, or so near that the object overflows the
+            # view: look from partway along its spot instead, as far back as there is room
+            # (furniture may stand between the spot and the robot).
             for standoff in self.options.find_standoffs:
                 ok, why = self._move_to_spot(name, spots[0], standoff, context)
                 if ok:
