@@ -250,3 +250,19 @@ def test_find_object_steps_back_when_the_object_would_overflow_the_view(world):
     back = np.array(robot.goals[0][:2])
     assert np.linalg.norm(back - spot.position[:2]) == pytest.approx(1.2)  # the first stand-off
     assert semantic_map.track(TABLE).belief < 0.35  # marked missing
+
+
+def test_an_object_found_again_by_looking_around_has_its_facing_open_again(world):
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+    semantic_map = SemanticMap(world)
+
+    class SeesTheFridge(_RecordingRobot):
+        def perceive(self, frames, context):
+            semantic_map.track(FRIDGE).last_seen = 1.0  # as a detection folded into the map would
+            return super().perceive(frames, context)
+
+    actions = FetchActions(SeesTheFridge((3.0, 1.0, 0.0)), semantic_map)
+    actions.facing_decided.add(FRIDGE)  # a door failure had turned the old estimate
+    ok, message = actions.look_around(FRIDGE, _NeverStop())
+    assert ok and message == "found after turning 0 deg"
+    assert FRIDGE not in actions.facing_decided

@@ -112,6 +112,9 @@ class FetchActions:
                 self.robot.look_at(ahead, context)
                 self.robot.perceive(options.look_around_frames, context)
                 if self._seen_since(name, since):
+                    # Found again after it went missing: the estimate may be a new one, whose
+                    # facing no door has tested yet.
+                    self.facing_decided.discard(name)
                     return True, f"found after turning {np.degrees(turn * options.look_around_step):.0f} deg"
         return False, f"not found from {len(looked_from)} places"
 
