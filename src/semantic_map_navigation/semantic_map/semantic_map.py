@@ -212,7 +212,7 @@ class SemanticMap:
         obj = self.world.object(name)
         centre = self.world.box_centre(name)
         yaw = wrap_angle(obj.pose.yaw + angle)
-        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points((((obj.box_min + obj.box_max) / 2.0))[None])[0]
+        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
         obj.pose = Pose.from_xyz_yaw(centre[0] - offset[0], centre[1] - offset[1], obj.pose.position[2], yaw)
         if name in self.tracks:
             self.tracks[name].facing_decided = True

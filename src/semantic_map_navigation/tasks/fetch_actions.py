@@ -121,13 +121,15 @@ class FetchActions:
     def _go_look_elsewhere(self, looked_from, context):
         """Drive to the nearest look place away from those already looked from.  Furniture that moved
         may stand on a place: then try partway back towards the robot."""
-        far = [place for place in self.look_places
-               if all(np.hypot(place[0] - px, place[1] - py) > self.options.look_around_spacing for px, py in looked_from)]
+        def looked_near(point):
+            return any(np.hypot(point[0] - px, point[1] - py) <= self.options.look_around_spacing for px, py in looked_from)
+
         x, y, _ = self.robot.base_pose()
+        far = [place for place in self.look_places if not looked_near(place)]
         for place in sorted(far, key=lambda p: np.hypot(p[0] - x, p[1] - y)):
             for fraction in (1.0, 0.6):
                 goal = (x + fraction * (place[0] - x), y + fraction * (place[1] - y), place[2])
-                if any(np.hypot(goal[0] - px, goal[1] - py) <= self.options.look_around_spacing for px, py in looked_from):
+                if looked_near(goal):
                     break
                 ok, why = self.robot.move_to(*goal, context)
                 if ok:
