@@ -96,7 +96,9 @@ def cloud_xyz_from_msg(msg):
     missing = [name for name in ("x", "y", "z") if name not in offsets]
     if missing:
         raise ValueError(f"cloud on frame '{msg.header.frame_id}' has no field(s) {', '.join(missing)}")
-    raw = np.frombuffer(msg.data, dtype=np.uint8).reshape(msg.height, msg.width, msg.point_step)
+    row_bytes = msg.width * msg.point_step  # a row may be padded past its points (row_step)
+    raw = np.frombuffer(msg.data, dtype=np.uint8, count=msg.row_step * msg.height).reshape(
+        msg.height, msg.row_step)[:, :row_bytes].reshape(msg.height, msg.width, msg.point_step)
     out = np.empty((msg.height, msg.width, 3), dtype=np.float32)
     for axis, name in enumerate("xyz"):
         out[..., axis] = raw[..., offsets[name]:offsets[name] + 4].copy().view("<f4")[..., 0]
