@@ -13,7 +13,9 @@ from typing import List, Optional
 import numpy as np
 import yaml
 
+from .atomic_file import atomic_open
 from .geometry import Pose
+from .yaml_file import read_yaml_file
 
 FORMAT_VERSION = 1
 TEXTURE_KINDS = ("plain", "noise", "wood", "checker", "stripes")
@@ -149,7 +151,7 @@ class World:
         return _world_to_dict(self)
 
     def save(self, path):
-        with open(path, "w", encoding="utf-8") as stream:
+        with atomic_open(path) as stream:
             stream.write(f"# {self.name}: annotated-world format {FORMAT_VERSION} (see worlds/README.md)\n")
             yaml.safe_dump(self.to_dict(), stream, sort_keys=False, default_flow_style=None, width=110)
 
@@ -343,22 +345,8 @@ def _check_parent_cycles(reader, objects):
             current = parents[current]
 
 
-def read_yaml_file(path):
-    """The file's YAML data; WorldError naming the file when it cannot be read, parsed, or is empty."""
-    try:
-        with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
-    except OSError as error:
-        raise WorldError(f"{path}: cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise WorldError(f"{path}: not valid YAML: {error}") from error
-    if data is None:
-        raise WorldError(f"{path}: empty file")
-    return data
-
-
 def load_world(path):
-    data = read_yaml_file(path)
+    data = read_yaml_file(path, WorldError, mapping=False)  # world_from_dict says where a non-mapping is
     return world_from_dict(data, source=str(path))
 
 

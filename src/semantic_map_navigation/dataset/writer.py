@@ -15,6 +15,7 @@ never leaves a half-written frame; a rerun into the same directory skips stamps 
 and removes temporary leftovers.
 """
 import errno
+import hashlib
 import os
 import shutil
 import tempfile
@@ -23,16 +24,24 @@ import cv2
 import numpy as np
 import yaml
 
+from .. import yaml_file
+from ..atomic_file import TEMPORARY_PREFIX, atomic_open
 from .labeller import IGNORE
 
 DATASET_FILE = "dataset.yaml"
 FRAME_FILES = ("image.png", "label.png", "label_viz.png", "depth.npy", "info.yaml")
-_TMP_PREFIX = ".tmp-"
+_TMP_PREFIX = TEMPORARY_PREFIX
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml when present: several times faster
 
 
 class DatasetError(RuntimeError):
     pass
+
+
+def world_digest(path):
+    """sha256 of an annotated world's file: what a dataset records of the world that labelled it."""
+    with open(path, "rb") as stream:
+        return hashlib.sha256(stream.read()).hexdigest()
 
 
 def palette(count):
@@ -52,11 +61,8 @@ def label_overlay(bgr, labels, class_count, alpha=0.5):
 
 
 def _write_yaml(path, data):
-    directory = os.path.dirname(path)
-    handle, temporary = tempfile.mkstemp(prefix=_TMP_PREFIX, dir=directory)
-    with os.fdopen(handle, "w") as stream:
+    with atomic_open(path) as stream:
         yaml.dump(data, stream, Dumper=_DUMPER, sort_keys=False)
-    os.replace(temporary, path)
 
 
 def _imwrite(path, image):
@@ -64,35 +70,74 @@ def _imwrite(path, image):
         raise OSError(errno.EIO, f"could not write {path}")
 
 
+def read_yaml_file(path):
+    """A dataset's YAML mapping (dataset.yaml, info.yaml); DatasetError naming the file for anything wrong."""
+    return yaml_file.read_yaml_file(path, DatasetError, empty_ok=True)
+
+
+def _settings_problem(meta, labeller, filter_settings, world_digest):
+    """Why a dataset built with `meta` cannot take frames made with these settings, or None."""
+    if meta.get("labeller", labeller) != labeller:
+        return f"labeller '{meta['labeller']}' (--method / ~method), not '{labeller}'"
+    old_filter = meta.get("filter") or {}
+    for key in sorted(set(old_filter) | set(filter_settings)):
+        if key in old_filter and key in filter_settings and old_filter[key] != filter_settings[key]:
+            flag = "--no-filter / ~filter" if key == "enabled" else f"--{key.replace('_', '-')} / ~{key}"
+            return f"filter {key} {old_filter[key]!r} ({flag}), not {filter_settings[key]!r}"
+    old_world = meta.get("world_sha256")
+    if old_world and world_digest and old_world != world_digest:
+        return "another annotated world (--world / ~world: its contents differ)"
+    return None
+
+
 class DatasetWriter:
-    def __init__(self, directory, class_names, filter_options=None, source="", labeller="points_in_boxes"):
+    """`world_digest` (world_digest() of the annotated world's file) is stored, so that resuming
+    with another world is refused, as is resuming with another labeller or filter."""
+
+    def __init__(self, directory, class_names, filter_options=None, source="", labeller="points_in_boxes",
+                 world_digest=None):
         self.directory = directory
         self.class_names = list(class_names)
+        self.created = not os.path.exists(directory)
         try:
             os.makedirs(directory, exist_ok=True)
         except OSError as error:
             raise DatasetError(f"{directory}: cannot create the dataset directory: {error.strerror}") from error
         if not os.access(directory, os.W_OK):
             raise DatasetError(f"{directory}: not writable")
+        filter_settings = dict(filter_options.as_dict()) if filter_options else {}
         existing = os.path.join(directory, DATASET_FILE)
+        old_meta = {}
         if os.path.exists(existing):
-            with open(existing) as stream:
-                meta = yaml.safe_load(stream) or {}
-            if meta.get("class_names") != self.class_names:
-                raise DatasetError(f"{existing}: holds classes {meta.get('class_names')}, not {self.class_names}")
+            old_meta = read_yaml_file(existing)
+            if old_meta.get("class_names") != self.class_names:
+                raise DatasetError(f"{existing}: holds classes {old_meta.get('class_names')}, not {self.class_names}")
+            problem = _settings_problem(old_meta, labeller, filter_settings, world_digest)
+            if problem:
+                raise DatasetError(f"{existing}: this dataset was built with {problem}; resume it with the same "
+                                   "settings or write to another directory")
         for name in os.listdir(directory):
             if name.startswith(_TMP_PREFIX):
                 path = os.path.join(directory, name)
                 shutil.rmtree(path) if os.path.isdir(path) else os.remove(path)
         self.meta = {"class_names": self.class_names, "source": source, "labeller": labeller,
-                     "filter": dict(filter_options.as_dict()) if filter_options else {}}
+                     "filter": filter_settings}
+        if world_digest or old_meta.get("world_sha256"):
+            self.meta["world_sha256"] = world_digest or old_meta["world_sha256"]
         self.frames = {}  # stamp name -> classes present
         for name in sorted(os.listdir(directory)):
             info = os.path.join(directory, name, "info.yaml")
             if name.isdigit() and os.path.exists(info):
-                with open(info) as stream:
-                    self.frames[name] = (yaml.safe_load(stream) or {}).get("classes_present", [])
+                self.frames[name] = read_yaml_file(info).get("classes_present", [])
         self._write_meta()
+
+    def discard_if_empty(self):
+        """After a run that wrote nothing: remove the directory this writer created, so a failed
+        run leaves no dataset.yaml of an empty dataset behind.  True when it removed it."""
+        if not self.created or self.frames:
+            return False
+        shutil.rmtree(self.directory)
+        return True
 
     def has(self, stamp_ns):
         return str(int(stamp_ns)) in self.frames
@@ -144,8 +189,7 @@ def read_dataset(directory):
         raise DatasetError(f"{directory}: no such dataset directory")
     if not os.path.exists(meta_path):
         raise DatasetError(f"{directory}: not a dataset (no {DATASET_FILE})")
-    with open(meta_path) as stream:
-        meta = yaml.safe_load(stream) or {}
+    meta = read_yaml_file(meta_path)
     if not isinstance(meta.get("class_names"), list):
         raise DatasetError(f"{meta_path}: missing field 'class_names'")
     frames = sorted(name for name in os.listdir(directory)

@@ -11,7 +11,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
-from ..world import WorldError, read_yaml_file
+from ..world import WorldError
+from ..yaml_file import read_yaml_file
 
 DEFAULT_CLASSES = ["background", "refrigerator", "table", "drawer", "door"]
 
@@ -92,4 +93,4 @@ def mapping_from_dict(data, source="<memory>"):
 
 
 def load_mapping(path):
-    return mapping_from_dict(read_yaml_file(path), str(path))
+    return mapping_from_dict(read_yaml_file(path, WorldError, mapping=False), str(path))

@@ -11,6 +11,7 @@ import re
 
 import numpy as np
 
+from ..atomic_file import atomic_open
 from .to_world import NO_CLASS
 
 _PRELUDE = """\
@@ -108,6 +109,6 @@ def world_to_euslisp(world, function_name=None):
 
 def write_euslisp_scene(world, path, function_name=None):
     text = world_to_euslisp(world, function_name)
-    with open(path, "w", encoding="utf-8") as stream:
+    with atomic_open(path) as stream:
         stream.write(text)
     return function_name or lisp_function_name(world.name)

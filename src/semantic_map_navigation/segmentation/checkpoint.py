@@ -4,6 +4,7 @@ import os
 
 import torch
 
+from ..atomic_file import replace_atomically
 from .data import MEAN_BGR, STD_BGR
 from .models import make_model
 
@@ -19,9 +20,7 @@ def save_checkpoint(path, model, model_name, class_names, training, model_kwargs
              "class_names": list(class_names), "normalisation": {"mean_bgr": list(MEAN_BGR), "std_bgr": list(STD_BGR)},
              "training": dict(training), "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()}}
     state.update(extra or {})
-    temporary = f"{path}.tmp"
-    torch.save(state, temporary)
-    os.replace(temporary, path)
+    replace_atomically(path, lambda temporary: torch.save(state, temporary))
 
 
 def load_checkpoint(path, device="cpu"):
@@ -36,7 +35,28 @@ def load_checkpoint(path, device="cpu"):
         raise CheckpointError(f"{path}: not a {FORMAT} checkpoint")
     try:
         model = make_model(state["model_name"], len(state["class_names"]), **state["model_kwargs"])
-        model.load_state_dict(state["state_dict"])
-    except (KeyError, RuntimeError, ValueError) as error:
-        raise CheckpointError(f"{path}: model does not match its weights: {error}") from error
+    except (KeyError, TypeError, ValueError) as error:
+        raise CheckpointError(f"{path}: cannot build its model ({type(error).__name__}: {error})") from error
+    mismatch = weights_mismatch(model, state.get("state_dict"))
+    if mismatch:
+        raise CheckpointError(f"{path}: its weights do not fit a '{state['model_name']}' model ({mismatch})")
+    model.load_state_dict(state["state_dict"])
     return model.to(device).eval(), state
+
+
+def weights_mismatch(model, state_dict, shown=3):
+    """A one-line summary of how `state_dict` fails to fit `model` (missing, unexpected and
+    wrongly shaped tensors, a few named), or '' when it fits."""
+    if not isinstance(state_dict, dict):
+        return "no state_dict"
+    expected = model.state_dict()
+    missing = [k for k in expected if k not in state_dict]
+    unexpected = [k for k in state_dict if k not in expected]
+    reshaped = [k for k in expected if k in state_dict and tuple(getattr(state_dict[k], "shape", ())) !=
+                tuple(expected[k].shape)]
+    parts = []
+    for what, keys in (("missing", missing), ("unexpected", unexpected), ("of another shape", reshaped)):
+        if keys:
+            more = f" and {len(keys) - shown} more" if len(keys) > shown else ""
+            parts.append(f"{len(keys)} tensor(s) {what}: {', '.join(keys[:shown])}{more}")
+    return "; ".join(parts)

@@ -13,6 +13,7 @@ import torch.distributed as dist
 from torch.nn import functional as F
 from tqdm import tqdm
 
+from ..atomic_file import atomic_open, replace_atomically
 from .checkpoint import load_checkpoint, save_checkpoint
 from .data import IGNORE, Augmenter, batch
 from .metrics import confusion_histogram, label_accuracy_score
@@ -81,7 +82,7 @@ def plot_log(csv_path, png_path):
             axis.set_xlabel("iteration")
     axes[0].legend()
     figure.tight_layout()
-    figure.savefig(png_path, dpi=80)
+    replace_atomically(png_path, lambda temporary: figure.savefig(temporary, dpi=80), suffix=".png")
     plt.close(figure)
 
 
@@ -120,10 +121,15 @@ class Trainer:
     def log(self, row):
         if self.rank != 0:
             return
-        new = not os.path.exists(self.log_path)
-        with open(self.log_path, "a", newline="") as stream:
-            writer = csv.DictWriter(stream, fieldnames=LOG_FIELDS)
-            if new:
+        # The whole (small) log is rewritten, so a full disk never leaves half a row behind.
+        old = ""
+        if os.path.exists(self.log_path):
+            with open(self.log_path, newline="") as stream:
+                old = stream.read()
+        with atomic_open(self.log_path) as stream:
+            stream.write(old)
+            writer = csv.DictWriter(stream, fieldnames=LOG_FIELDS, lineterminator="\n")
+            if not old:
                 writer.writeheader()
             writer.writerow(row)
 

@@ -12,6 +12,7 @@ import subprocess
 from dataclasses import dataclass, field
 from typing import List, Optional
 
+from ..atomic_file import atomic_open, replace_atomically
 from .pddl import apply_action, holds
 from .planner import PlanningFailed
 
@@ -65,13 +66,17 @@ class TransitionGraph:
         return cls(nodes, data["start"], data.get("plans", 0))
 
     def save(self, path):
-        with open(path, "w", encoding="utf-8") as stream:
+        with atomic_open(path) as stream:
             json.dump(self.to_dict(), stream, indent=1)
 
     @classmethod
     def load(cls, path):
-        with open(path, encoding="utf-8") as stream:
-            return cls.from_dict(json.load(stream))
+        """The graph saved at `path`; GraphFileError names the file when it is not one (e.g. truncated)."""
+        try:
+            with open(path, encoding="utf-8") as stream:
+                return cls.from_dict(json.load(stream))
+        except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, IndexError) as error:
+            raise GraphFileError(f"{path}: not a readable transition graph ({type(error).__name__}: {error})") from error
 
     def to_dot(self, title="action transition graph"):
         lines = [f'digraph "{title}" {{', '  rankdir=TB; node [shape=box, style=rounded, fontsize=10];']
@@ -93,12 +98,17 @@ class TransitionGraph:
 
     def write_dot(self, path, png_path=None):
         """DOT text, and a PNG through Graphviz's `dot` when png_path is given."""
-        with open(path, "w", encoding="utf-8") as stream:
+        with atomic_open(path) as stream:
             stream.write(self.to_dot())
         if png_path is not None:
             if shutil.which("dot") is None:
                 raise RuntimeError("Graphviz 'dot' is not installed (Debian package graphviz)")
-            subprocess.run(["dot", "-Tpng", str(path), "-o", str(png_path)], check=True, capture_output=True)
+            replace_atomically(png_path, lambda temporary: subprocess.run(
+                ["dot", "-Tpng", str(path), "-o", temporary], check=True, capture_output=True), suffix=".png")
+
+
+class GraphFileError(ValueError):
+    pass
 
 
 def build_graph(problem, planner, max_nodes=200):

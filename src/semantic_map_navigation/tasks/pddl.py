@@ -293,8 +293,8 @@ def validate(problem):
             raise PddlError(f"{problem.source}: failed node '{name}' is not an action of domain '{domain.name}'")
     for action in domain.actions.values():
         variables = {v for v, _ in action.parameters}
-        _check_formula(action.precondition, domain, f"action {action.name} precondition", variables, problem.source)
-        _check_formula(action.effect, domain, f"action {action.name} effect", variables, problem.source)
+        _check_formula(action.precondition, domain, f"action {action.name} precondition", variables, domain.source)
+        _check_formula(action.effect, domain, f"action {action.name} effect", variables, domain.source)
 
 
 def _check_atom(atom, domain, source, where, names=None):

@@ -55,6 +55,8 @@ class Planner:
                                                                       problem_text(problem, state))
         except Exception as error:  # the parser raises its own exception types
             raise PddlError(f"{problem.domain.source}: unified-planning cannot parse the domain: {error}") from error
+        if any(environment.simplifier.simplify(goal).is_false() for goal in up_problem.goals):
+            raise PlanningFailed(f"{problem.source}: unsolvable: the goal simplifies to false")
         self.calls += 1
         with _oneshot_engine(self.engine) as engine:
             result = engine.solve(up_problem, timeout=self.timeout)
