@@ -47,10 +47,21 @@ if ! stamp_ok pip config/pip-requirements.txt config/pip-constraints.txt; then
   touch .setup-stamp-pip
 fi
 
-# The workspace holds a link back to the repository, so edits need no rebuild except for
-# messages and CMake changes, which the stamp below watches.
+# The workspace's package is a folder of links to the repository's entries, so edits need no
+# rebuild except for messages and CMake changes, which the stamp below watches.  It is not one link
+# to the whole repository: that holds .ws itself, and rosrun's `find -L` then walks the loop and
+# prints "File system loop detected" on every run.
+package_dir=.ws/src/semantic_map_navigation
 mkdir -p .ws/src
-[ -L .ws/src/semantic_map_navigation ] || ln -s ../.. .ws/src/semantic_map_navigation
+[ -L "$package_dir" ] && rm "$package_dir"
+mkdir -p "$package_dir"
+for entry in *; do  # the repository's entries; dot-folders (.ws, .venv, .git) are left out
+  [ "$entry" = test-results ] && continue
+  [ -e "$package_dir/$entry" ] || ln -s "../../../$entry" "$package_dir/$entry"
+done
+for link in "$package_dir"/*; do  # entries the repository no longer has
+  if [ -L "$link" ] && [ ! -e "$link" ]; then rm "$link"; fi
+done
 build_inputs=(CMakeLists.txt package.xml setup.py msg/*.msg srv/*.srv)
 if ! stamp_ok catkin "${build_inputs[@]}" || [ ! -f .ws/devel/setup.bash ]; then
   echo "setup.sh: building the catkin workspace"

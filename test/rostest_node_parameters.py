@@ -1,0 +1,53 @@
+#!/usr/bin/env python3
+"""rostest: a node given a bad ~parameter, or missing a required one, stops at once with exit status 1
+and one fatal line naming the parameter (never a traceback, never a silent default)."""
+import os
+import subprocess
+import sys
+import unittest
+
+import rospy
+import rostest
+
+SCRIPTS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts")
+WORLD = os.path.join(os.path.dirname(SCRIPTS), "worlds", "room73b2.yaml")
+
+
+class NodeParametersTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("node_parameters_test")
+
+    def start(self, node, name, *params):
+        args = [sys.executable, os.path.join(SCRIPTS, node), f"__name:={name}"] + list(params)
+        return subprocess.run(args, capture_output=True, text=True, timeout=90)
+
+    def assert_stops(self, result, *words):
+        output = result.stdout + result.stderr
+        self.assertEqual(result.returncode, 1, output[-2000:])
+        self.assertNotIn("Traceback", output, output[-2000:])
+        for word in words:
+            self.assertIn(word, output)
+
+    def test_sim_refuses_a_zero_width(self):
+        self.assert_stops(self.start("sim_node", "sim_a", f"_world:={WORLD}", "_width:=0"),
+                          "/sim_a/width", "positive integer")
+
+    def test_sim_refuses_a_zero_camera_rate(self):
+        self.assert_stops(self.start("sim_node", "sim_b", f"_world:={WORLD}", "_camera_rate:=0"),
+                          "/sim_b/camera_rate", "positive number")
+
+    def test_sim_refuses_a_nan_colour_noise(self):
+        self.assert_stops(self.start("sim_node", "sim_c", f"_world:={WORLD}", "_color_noise:=.nan"),
+                          "/sim_c/color_noise", "finite")
+
+    def test_segmentation_names_its_missing_model_file(self):
+        self.assert_stops(self.start("fcn_object_segmentation", "seg_a"), "/seg_a/model_file is not set")
+
+    def test_localiser_refuses_a_zero_max_size(self):
+        self.assert_stops(self.start("object_localiser", "loc_a", f"_world:={WORLD}", "_max_size:=0"),
+                          "/loc_a/max_size", "positive integer")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("semantic_map_navigation", "node_parameters", NodeParametersTest, sys.argv)
