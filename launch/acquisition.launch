@@ -26,6 +26,9 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="seed" default="0"/>
   <arg name="moving_around" default="true" doc="false: something else drives the robot"/>
+  <arg name="move_base" default="move_base" doc="the move_base action server moving_around drives"/>
+  <arg name="wait_timeout" default="120" doc="seconds moving_around waits for TF, move_base and the camera (0: no bound)"/>
+  <arg name="wait_for_start" default="false" doc="and then for a call of /moving_around/start"/>
 
   <include if="$(arg sim)" file="$(find semantic_map_navigation)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -65,6 +68,10 @@
     <param name="robot" value="$(arg robot)"/>
     <param name="duration" value="$(arg duration)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="move_base" value="$(arg move_base)"/>
+    <param name="wait_timeout" value="$(arg wait_timeout)"/>
+    <param name="wait_for_start" value="$(arg wait_for_start)"/>
+    <rosparam param="camera_topics" subst_value="true">[$(arg image), $(arg cloud), $(arg info)]</rosparam>
   </node>
 
   <node if="$(arg record_bag)" name="record" pkg="rosbag" type="record"

@@ -28,8 +28,18 @@
   <arg name="depth" default="$(arg camera_ns)/depth_registered/image_rect"/>
   <arg name="depth_info" default="$(arg camera_ns)/depth_registered/camera_info"/>
   <arg name="move_base" default="move_base"/>
-  <arg name="manipulation_service" default="/sim/manipulate"/>
+  <arg name="manipulation_service" default="$(eval '/sim/manipulate' if arg('sim') else '')"
+       doc="the robot's semantic_map_navigation/Manipulate service (no default with sim:=false)"/>
   <arg name="map_frame" default="map"/>
+  <arg name="wait_for_inputs" default="$(eval not arg('sim'))"
+       doc="start only once TF map -> base, move_base, the camera and the manipulation service are up"/>
+  <arg name="wait_timeout" default="120" doc="seconds to wait for them (0: no bound); then the task fails"/>
+  <arg name="wait_for_start" default="false" doc="and then wait for a call of /task_executor/start"/>
+
+  <node if="$(eval labels == 'truth' and not sim)" name="labels_truth_needs_sim" pkg="semantic_map_navigation"
+        type="launch_refusal" required="true" output="screen">
+    <param name="message" value="labels:=truth takes the simulator's true labels; with sim:=false use labels:=model"/>
+  </node>
 
   <include if="$(arg sim)" file="$(find semantic_map_navigation)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -79,5 +89,9 @@
     <param name="move_base" value="$(arg move_base)"/>
     <param name="manipulation_service" value="$(arg manipulation_service)"/>
     <param name="map_frame" value="$(arg map_frame)"/>
+    <param name="wait_for_inputs" value="$(arg wait_for_inputs)"/>
+    <param name="wait_timeout" value="$(arg wait_timeout)"/>
+    <param name="wait_for_start" value="$(arg wait_for_start)"/>
+    <rosparam param="camera_topics" subst_value="true">[$(arg image), $(arg depth)]</rosparam>
   </node>
 </launch>
