@@ -42,12 +42,17 @@ def check_image(msg, encodings=None):
     if msg.width <= 0 or msg.height <= 0:
         raise InputRejected("bad_size", f"image is {msg.width}x{msg.height}")
     per_pixel = _BYTES_PER_PIXEL.get(msg.encoding)
-    if per_pixel is not None and msg.step < msg.width * per_pixel:
-        raise InputRejected("bad_size", f"step {msg.step} is shorter than {msg.width} {msg.encoding} pixels "
-                                        f"({msg.width * per_pixel} bytes)")
-    if len(msg.data) < msg.step * msg.height:
-        raise InputRejected("short_data", f"data holds {len(msg.data)} bytes, {msg.height} rows of step {msg.step} "
-                                          f"need {msg.step * msg.height}")
+    _check_rows(msg.data, msg.height, "step", msg.step, msg.width * per_pixel if per_pixel else 0,
+                f"{msg.width} {msg.encoding} pixels")
+
+
+def _check_rows(data, height, step_name, step, row_bytes, row_content):
+    """A row's step must hold its content, and the data every row."""
+    if step < row_bytes:
+        raise InputRejected("bad_size", f"{step_name} {step} is shorter than {row_content} ({row_bytes} bytes)")
+    if len(data) < step * height:
+        raise InputRejected("short_data", f"data holds {len(data)} bytes, {height} rows of {step_name} {step} "
+                                          f"need {step * height}")
 
 
 def check_cloud(msg):
@@ -63,12 +68,8 @@ def check_cloud(msg):
         if field.datatype != _FLOAT32 or field.offset + 4 > msg.point_step:
             raise InputRejected("bad_fields", f"cloud field '{name}' is not a float32 inside a point of "
                                               f"{msg.point_step} bytes")
-    if msg.row_step < msg.width * msg.point_step:
-        raise InputRejected("bad_size", f"row_step {msg.row_step} is shorter than {msg.width} points of "
-                                        f"{msg.point_step} bytes")
-    if len(msg.data) < msg.row_step * msg.height:
-        raise InputRejected("short_data", f"data holds {len(msg.data)} bytes, {msg.height} rows of row_step "
-                                          f"{msg.row_step} need {msg.row_step * msg.height}")
+    _check_rows(msg.data, msg.height, "row_step", msg.row_step, msg.width * msg.point_step,
+                f"{msg.width} points of {msg.point_step} bytes")
 
 
 def check_camera_info(msg):
