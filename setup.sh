@@ -68,7 +68,8 @@ if ! stamp_ok catkin "${build_inputs[@]}" || [ ! -f .ws/devel/setup.bash ]; then
   (
     # shellcheck disable=SC1091
     source .venv/bin/activate
-    cd .ws && catkin_make -DPYTHON_EXECUTABLE="$root/.venv/bin/python3" >/tmp/semantic_map_navigation_build.log 2>&1 \
+    # --force-cmake: a message or service that gains a dependency (a new field type) needs cmake again.
+    cd .ws && catkin_make --force-cmake -DPYTHON_EXECUTABLE="$root/.venv/bin/python3" >/tmp/semantic_map_navigation_build.log 2>&1 \
       || { tail -40 /tmp/semantic_map_navigation_build.log >&2; exit 1; }
   )
   touch .setup-stamp-catkin

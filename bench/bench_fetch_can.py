@@ -41,7 +41,8 @@ def run_one(job):
     last_failure = next((s[0] for s in reversed(result.steps) if s[1] != "succeeded"), "sim-time limit")
     return dict(seed=seed, robot=robot, mode=mode, labels=labels, ok=result.succeeded, sim_time=result.sim_time,
                 wall=time.perf_counter() - start, moved=moved, ended_at=last_failure if not result.succeeded else "",
-                failed=[s[0] for s in result.steps if s[1] != "succeeded"])
+                failed=[s[0] for s in result.steps if s[1] != "succeeded"],
+                spot_errors=[(e.distance, e.yaw) for e in result.spot_errors])
 
 
 def main():
@@ -62,7 +63,7 @@ def main():
     print(f"{len(jobs)} runs in {time.perf_counter() - started:.0f} s wall ({args.workers} workers); "
           f"model {Path(args.model).name}; QVGA; manipulation tolerance 10 cm / 10 deg\n")
     print(f"{'robot':5} {'mode':9} {'labels':6} | {'original':8} | {'rearranged: success':19} {'sim s (ok)':>10} | "
-          "where the failed runs ended")
+          f"{'spot error cm, deg: median / p90':33} | where the failed runs ended")
     for robot in args.robots:
         for mode, labels in configs:
             group = [r for r in rows if (r["robot"], r["mode"], r["labels"]) == (robot, mode, labels)]
@@ -71,9 +72,13 @@ def main():
             ok = [r for r in moved if r["ok"]]
             ends = Counter(r["ended_at"] for r in moved if not r["ok"])
             sim = f"{np.mean([r['sim_time'] for r in ok]):.0f}" if ok else "-"
+            errors = np.array([e for r in moved for e in r["spot_errors"]]).reshape(-1, 2)
+            spot = (f"{np.median(errors[:, 0]) * 100:4.1f}, {np.degrees(np.median(errors[:, 1])):4.1f} / "
+                    f"{np.percentile(errors[:, 0], 90) * 100:4.1f}, {np.degrees(np.percentile(errors[:, 1], 90)):4.1f}"
+                    f" ({len(errors)})") if len(errors) else "-"
             print(f"{robot:5} {mode:9} {labels:6} | {'ok' if original['ok'] else 'FAILED':8} | "
                   f"{len(ok):2d}/{len(moved):2d} = {100.0 * len(ok) / max(len(moved), 1):5.1f}%    {sim:>10} | "
-                  + ", ".join(f"{k} {v}" for k, v in ends.most_common()))
+                  f"{spot:33} | " + ", ".join(f"{k} {v}" for k, v in ends.most_common()))
     geometric = [r for r in rows if r["mode"] == "geometric" and r["seed"] is not None]
     far = [r for r in geometric if r["moved"] > 0.10]
     print(f"\ngeometric baseline: fridge spot moved > 10 cm in {len(far)} of {len(geometric)} runs; "

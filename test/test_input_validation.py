@@ -105,7 +105,9 @@ def test_tally_rates_and_status_rows():
     for _ in range(10):
         tally.receive("/in")
     tally.process()
+    tally.count("detections rejected: too_low", 2)
     rows = dict(tally.values(2.0))
+    assert rows["detections rejected: too_low"] == "2"
     assert rows["/in rate (Hz)"] == "5.00"
     assert rows["/in received"] == "11" and rows["frames processed"] == "1"
     assert rows["last error"] == "none"

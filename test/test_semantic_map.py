@@ -8,8 +8,7 @@ import pytest
 from semantic_map_navigation.geometry import Pose
 from semantic_map_navigation.localisation.completion import class_shapes
 from semantic_map_navigation.robot_profile import load_profile
-from semantic_map_navigation.semantic_map.semantic_map import (Observation, SemanticMap, expected_visible,
-                                                               object_pose_from_box)
+from semantic_map_navigation.semantic_map.semantic_map import Observation, SemanticMap, expected_visible
 from semantic_map_navigation.sim.manipulation import Manipulator
 from semantic_map_navigation.sim.render import Renderer
 from semantic_map_navigation.sim.simulator import SimConfig, Simulator
@@ -100,7 +99,7 @@ def test_object_pose_from_completed_box(world):
     shape = class_shapes(world)[world.class_id("refrigerator")]
     # turned by pi, the box centre lies on the other side of the origin: origin = centre + offset
     box = Pose.from_xyz_yaw(5.72 - 3 * shape.box_offset[0], 1.48, shape.box_offset[2], np.pi)
-    pose = object_pose_from_box(box, shape)
+    pose = shape.origin_pose(box.position, box.yaw)
     assert pose.position == pytest.approx([5.72 - 2 * shape.box_offset[0], 1.48, 0.0], abs=1e-9)
     assert np.cos(pose.yaw - np.pi) == pytest.approx(1.0)
 
@@ -173,7 +172,9 @@ def test_turning_an_estimate_keeps_its_box_where_it_was_seen(world):
     # The fridge's origin lies 4 cm off its box centre: turning about the origin would move the box 9 cm.
     assert semantic_map.world.box_centre(FRIDGE)[:2] == pytest.approx(centre[:2], abs=1e-9)
     assert np.cos(semantic_map.object_pose(FRIDGE).yaw - yaw - np.pi) == pytest.approx(1.0)
-    assert semantic_map.track(FRIDGE).facing_decided
+    assert not semantic_map.facing_decided(FRIDGE)  # turning decides nothing
+    semantic_map.decide_facing(FRIDGE)
+    assert semantic_map.facing_decided(FRIDGE)
 
 
 def test_a_detection_where_the_object_cannot_stand_is_rejected(world):
@@ -262,7 +263,35 @@ def test_an_object_found_again_by_looking_around_has_its_facing_open_again(world
             return super().perceive(frames, context)
 
     actions = FetchActions(SeesTheFridge((3.0, 1.0, 0.0)), semantic_map)
-    actions.facing_decided.add(FRIDGE)  # a door failure had turned the old estimate
+    semantic_map.decide_facing(FRIDGE)  # a door failure had turned the old estimate
     ok, message = actions.look_around(FRIDGE, _NeverStop())
     assert ok and message == "found after turning 0 deg"
-    assert FRIDGE not in actions.facing_decided
+    assert not semantic_map.facing_decided(FRIDGE)
+
+
+def test_trying_the_other_side_of_a_blocked_spot_decides_no_facing(world):
+    """Regression: the map used to be turned to try the other side and turned back, which left its
+    facing 'decided'; a later detection 160 deg off was then folded by a half turn and moved the
+    estimate 20 deg the wrong way."""
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+    semantic_map = SemanticMap(world)
+    spot, twin = semantic_map.spot_pose("fridge-front-spot"), semantic_map.spot_pose_turned("fridge-front-spot")
+    assert np.linalg.norm(spot.position[:2] - twin.position[:2]) > 1.0  # the twin is behind the fridge
+    before = semantic_map.object_pose(FRIDGE)
+
+    class BothSidesBlocked(_StopsShortRobot):  # move_base gets only near either side, nearer the first
+        def move_to(self, x, y, yaw, context):
+            short = 0.3 if np.hypot(x - spot.position[0], y - spot.position[1]) < 0.2 else 0.5
+            self.pose = (x + short, y, yaw)
+            return True, "goal reached"
+
+    FetchActions(BothSidesBlocked((np.inf, np.inf)), semantic_map)._move_to_spot(FRIDGE, "fridge-front-spot", 0.0,
+                                                                                 _NeverStop())
+    assert not semantic_map.facing_decided(FRIDGE)
+    assert semantic_map.object_pose(FRIDGE).yaw == pytest.approx(before.yaw)  # the query changed nothing
+    semantic_map.track(FRIDGE).weight = 1.0  # a young estimate: a detection moves it
+    turned = Pose.from_xyz_yaw(*before.position[:2], 0.0, before.yaw + np.radians(160.0))
+    semantic_map.observe([Observation("refrigerator", turned, 0.9, 5.0)], 5.0)
+    moved = np.degrees(np.arctan2(np.sin(semantic_map.object_pose(FRIDGE).yaw - before.yaw),
+                                  np.cos(semantic_map.object_pose(FRIDGE).yaw - before.yaw)))
+    assert moved > 0.0, f"the estimate turned {moved:.1f} deg, away from the detection"

@@ -17,6 +17,7 @@ class InputTally:
     warn_every: float = 10.0
     received: Counter = field(default_factory=Counter)
     dropped: Counter = field(default_factory=Counter)  # reason -> frames
+    events: Counter = field(default_factory=Counter)  # what else a node counts (e.g. detections rejected, by reason)
     processed: int = 0
     last_error: str = ""
     last_error_time: float = float("-inf")
@@ -28,6 +29,9 @@ class InputTally:
 
     def process(self):
         self.processed += 1
+
+    def count(self, event, times=1):
+        self.events[event] += times
 
     def drop(self, topic, reason, detail, now):
         """Count a dropped frame; returns the warning to log now, or None while it is throttled."""
@@ -64,5 +68,6 @@ class InputTally:
         rows += [(f"{topic} received", str(count)) for topic, count in sorted(self.received.items())]
         rows.append(("frames processed", str(self.processed)))
         rows += [(f"dropped: {reason}", str(count)) for reason, count in sorted(self.dropped.items())]
+        rows += [(event, str(count)) for event, count in sorted(self.events.items())]
         rows.append(("last error", self.last_error or "none"))
         return rows

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..geometry import Pose, wrap_angle
 from .box_fit import Box
+from .box_registration import shape_boxes
 
 
 @dataclass
@@ -27,6 +28,14 @@ class ClassShape:
     dimensions: np.ndarray  # (3,) full box size in the object's frame
     box_offset: np.ndarray  # (3,) box centre in the object's frame (the object origin is elsewhere)
     has_front: bool = True  # +x is a front (doors, handles) that faces whoever sees it
+    closed: bool = False  # a closed cabinet (the fridge): its shape is one box down to the floor
+
+    def origin_pose(self, box_centre, yaw):
+        """The object's own pose (its origin, on the floor) from its box's centre and yaw: the one
+        place that turns a box into an object pose (the localiser's completion and the map node)."""
+        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(self.box_offset[None])[0]
+        origin = np.asarray(box_centre, float) - offset
+        return Pose.from_xyz_yaw(origin[0], origin[1], 0.0, yaw)
 
 
 @dataclass
@@ -44,8 +53,9 @@ def class_shapes(world, symmetric=("table",)):
             continue
         class_id = world.class_id(obj.class_name)
         if class_id not in shapes:
+            lows, _ = shape_boxes(obj)
             shapes[class_id] = ClassShape(obj.dimensions.copy(), (obj.box_min + obj.box_max) / 2.0,
-                                          obj.class_name not in symmetric)
+                                          obj.class_name not in symmetric, closed=len(lows) == 1 and lows[0, 2] < 0.05)
     return shapes
 
 
@@ -91,9 +101,7 @@ def complete(observed, camera_position, shape, point_count, truncated=False, ful
     centre[:2] = centre_xy + axes.T @ centre_local
     centre[2] = shape.box_offset[2]  # standing on the floor: the object's origin is at z = 0
     box = Box(centre, yaw, known.copy())
-    origin = centre - box.pose.rotation.apply(shape.box_offset)
-    origin[2] = 0.0
-    pose = Pose(origin, box.pose.orientation)
+    pose = shape.origin_pose(centre, yaw)
 
     coverage = float(np.mean(np.minimum(np.append(seen, observed.dimensions[2]) / known, 1.0)))
     size = 1.0 - np.exp(-point_count / 200.0)

@@ -7,6 +7,7 @@ import numpy as np
 
 from .box_fit import Box, fit_box, organized_normals
 from .clustering import dbscan_clusters, euclidean_clusters, voxel_clusters, voxel_downsample
+from .class_check import shape_problem, top_confirmed
 from .completion import CompletedObject, complete
 from .indices import label_indices, stride_mask
 
@@ -26,6 +27,7 @@ class LocaliserOptions:
     use_normals: bool = True  # yaw from the vertical faces' normals where there are enough
     clustering: str = "pcl"  # pcl | open3d
     cluster_leaf: float = 0.05  # m: cluster one point per voxel of this size (0: every point)
+    check_class: bool = True  # drop detections whose size cannot be their class's (class_check.py)
 
 
 @dataclass
@@ -35,11 +37,13 @@ class Detection:
     box: Box  # observed, in the target frame
     completed: CompletedObject = None
     truncated: bool = False  # the cluster touches the image border
+    rejected: str = ""  # why its size cannot be its class's (class_check.shape_problem), when it cannot
 
 
 @dataclass
 class Result:
     detections: List[Detection] = field(default_factory=list)
+    rejected: List[Detection] = field(default_factory=list)  # clusters that do not fit their class
     timings: Dict[str, float] = field(default_factory=dict)  # ms per stage
 
 
@@ -137,6 +141,12 @@ class Localiser:
                     truncated = bool(rows.min() < border or cols.min() < border or
                                      rows.max() >= height - border or cols.max() >= width - border)
                     detection = Detection(label, index[part], box, truncated=truncated)
+                    if options.check_class and label in self.shapes:
+                        seen_top = top_confirmed(box, float(self.shapes[label].dimensions[2]), points, camera_pose)
+                        detection.rejected = shape_problem(box, self.shapes[label], seen_top) or ""
+                        if detection.rejected:
+                            result.rejected.append(detection)
+                            continue
                     if label in self.shapes:
                         detection.completed = complete(box, camera_pose.position, self.shapes[label], len(part),
                                                        truncated)

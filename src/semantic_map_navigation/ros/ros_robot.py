@@ -7,18 +7,23 @@ import numpy as np
 import rospy
 from actionlib_msgs.msg import GoalStatus
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from sensor_msgs.msg import CameraInfo, Image
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from ..camera_geometry import depth_to_points
 from ..geometry import Pose
 from ..msg import BoundingBoxArray
 from ..srv import AdjustObject, GetObjectPose, GetSpotPose, Manipulate
 from . import messages
+from .validation import InputRejected, check_camera_info, check_image
 
 
 class RosRobot:
     def __init__(self, profile, tf_buffer, map_frame="map", move_base="move_base", map_objects="semantic_map/output/objects",
-                 manipulation_service="/sim/manipulate", service_timeout=10.0, frame_timeout=5.0):
+                 manipulation_service="/sim/manipulate", service_timeout=10.0, frame_timeout=5.0,
+                 depth_topic="depth_registered/image_rect", depth_info_topic="depth_registered/camera_info"):
         self.profile, self.tf_buffer, self.map_frame = profile, tf_buffer, map_frame
+        self.depth_topic, self.depth_info_topic = depth_topic, depth_info_topic
         self.frame_timeout, self.service_timeout = frame_timeout, service_timeout
         self.move_base = actionlib.SimpleActionClient(move_base, MoveBaseAction)
         self.head_pub = rospy.Publisher(profile.head_command_topic, JointTrajectory, queue_size=1)
@@ -85,6 +90,25 @@ class RosRobot:
                 self.updated.wait(0.2)
             return fresh()
 
+    def observe_points(self, context):
+        """The points of the next registered depth image, in the map as TF has the camera then; None
+        when no valid frame came within the frame timeout."""
+        try:
+            depth_msg = rospy.wait_for_message(self.depth_topic, Image, self.frame_timeout)
+            info_msg = rospy.wait_for_message(self.depth_info_topic, CameraInfo, self.frame_timeout)
+            check_image(depth_msg, ("32FC1",))
+            check_camera_info(info_msg)
+        except (rospy.ROSException, InputRejected) as error:
+            rospy.logwarn("no depth frame for the close look (%s, %s): %s", self.depth_topic, self.depth_info_topic, error)
+            return None
+        camera_pose = messages.lookup_pose(self.tf_buffer, self.map_frame, depth_msg.header.frame_id,
+                                           depth_msg.header.stamp, 1.0)
+        if camera_pose is None or context.should_stop():
+            return None
+        depth = messages.image_from_msg(depth_msg).astype(np.float32)
+        points = depth_to_points(depth, messages.camera_from_info(info_msg))
+        return camera_pose.transform_points(points.reshape(-1, 3))
+
     def manipulate(self, action, target, furniture, spot, context):
         try:
             rospy.wait_for_service(self.manipulation_service, self.service_timeout)
@@ -132,13 +156,39 @@ class SemanticMapClient:
         return _TrackView(response.belief, seen if seen > 0 else -np.inf)
 
     def soften(self, name):
-        self._adjust(name, "soften")
+        self._adjust(name=name, operation="soften")
+
+    def place_measured(self, name, pose):
+        response = self._adjust(name=name, operation="place_measured", pose=messages.pose_to_msg(pose))
+        if not response.success:
+            raise ValueError(f"semantic map refused the measured pose of {name}: {response.message}")
 
     def mark_missing(self, name):
-        self._adjust(name, "mark_missing")
+        self._adjust(name=name, operation="mark_missing")
 
     def turn_symmetric(self, name):
-        return self._adjust(name, "turn_symmetric").success
+        return self._adjust(name=name, operation="turn_symmetric").success
 
     def turn_around(self, name):
-        return self._adjust(name, "turn_around").success
+        return self._adjust(name=name, operation="turn_around").success
+
+    def facing_decided(self, name):
+        return self._get(name).facing_decided
+
+    def decide_facing(self, name):
+        self._adjust(name=name, operation="decide_facing")
+
+    def reopen_facing(self, name):
+        self._adjust(name=name, operation="reopen_facing")
+
+    def spot_pose_turned(self, spot_name):
+        """Where the spot would be with its object's estimate turned by 180 deg about its box centre
+        (asked of the map's current estimate; nothing changes)."""
+        spot = self.world.spot(spot_name)
+        response = self._get(spot.object_name)
+        obj = self.world.object(spot.object_name)
+        yaw = messages.pose_from_msg(response.pose.pose).yaw + np.pi
+        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
+        centre = np.array([response.box_center.x, response.box_center.y])
+        turned = Pose.from_xyz_yaw(centre[0] - offset[0], centre[1] - offset[1], 0.0, yaw)
+        return turned.compose(spot.pose)

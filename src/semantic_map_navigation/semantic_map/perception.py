@@ -1,7 +1,7 @@
 """One frame into the semantic map: labels (FCN or ground truth) -> 3-D localisation -> completed
 object poses -> association and negative evidence."""
 from ..camera_geometry import depth_to_points
-from .semantic_map import Observation, expected_visible
+from .semantic_map import Observation, expected_visible, fold_frame
 
 
 class Perception:
@@ -9,6 +9,7 @@ class Perception:
         self.map, self.localiser, self.camera = semantic_map, localiser, camera
         self.segmenter, self.scale, self.proba_threshold = segmenter, scale, proba_threshold
         self.frames = 0
+        self.misfits = {}  # detections dropped for not fitting their class, by reason, over all frames
 
     def labels(self, bgr, true_labels=None):
         if self.segmenter is None:
@@ -24,7 +25,8 @@ class Perception:
         observations = [Observation(self.map.world.classes[d.label], d.completed.pose, d.completed.confidence, stamp)
                         for d in result.detections if d.completed is not None]
         expected = expected_visible(self.map, camera_pose, self.camera, depth)
-        report = self.map.observe(observations, stamp)
-        report.missed = self.map.negative_evidence(expected, set(report.associated.values()), stamp)
+        report = fold_frame(self.map, observations, stamp, expected, [d.rejected for d in result.rejected])
         self.frames += 1
+        for reason, count in report.misfits.items():
+            self.misfits[reason] = self.misfits.get(reason, 0) + count
         return report

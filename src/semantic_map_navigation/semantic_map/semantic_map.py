@@ -61,6 +61,20 @@ class UpdateReport:
     rejected: List[str] = field(default_factory=list)  # observation indices placed where the object cannot stand
     created: List[str] = field(default_factory=list)
     missed: List[str] = field(default_factory=list)
+    # detections the localiser dropped because their size cannot be their class's, by reason
+    misfits: Dict[str, int] = field(default_factory=dict)
+
+
+def fold_frame(semantic_map, observations, stamp, expected=(), misfits=()):
+    """One frame into the map, the same for the map node and the in-process benchmark: its
+    detections (Observations), negative evidence for the objects it should have shown (`expected`,
+    from expected_visible) and did not, and the count of detections dropped for not fitting their
+    class (reason keys).  Returns the frame's UpdateReport."""
+    report = semantic_map.observe(observations, stamp)
+    report.missed = semantic_map.negative_evidence(expected, set(report.associated.values()), stamp)
+    for reason in misfits:
+        report.misfits[reason] = report.misfits.get(reason, 0) + 1
+    return report
 
 
 class SemanticMap:
@@ -181,6 +195,16 @@ class SemanticMap:
                                   last_seen=observation.stamp, observations=1, provisional=True)
         return name
 
+    def place_measured(self, name, pose):
+        """A close-range registration of the object's own shape measured where it stands (in the
+        robot's frame of the moment): the estimate takes that pose, and it weighs as much as an
+        estimate can, so the next far, label-based views move it little.  Its facing stays as it was
+        decided (registration cannot tell a front from a back)."""
+        obj, track = self.world.object(name), self.tracks[name]
+        obj.pose = Pose.from_xyz_yaw(pose.position[0], pose.position[1], obj.pose.position[2], pose.yaw)
+        track.weight = self.options.max_weight
+        track.belief = 1.0
+
     def soften(self, name, weight=0.2):
         """Let the next observations of an object dominate its estimate (a close look is about to
         correct what far views gave; on a robot without map localisation it also puts the object
@@ -208,15 +232,38 @@ class SemanticMap:
 
     def turn(self, name, angle):
         """Turn an object's estimate by `angle` about its box centre (what the camera measured; the
-        origin may lie off it, as the fridge's does)."""
+        origin may lie off it, as the fridge's does).  Turning decides nothing: decide_facing does."""
+        obj = self.world.object(name)
+        obj.pose = self._turned_pose(name, angle)
+        return True
+
+    def _turned_pose(self, name, angle):
         obj = self.world.object(name)
         centre = self.world.box_centre(name)
         yaw = wrap_angle(obj.pose.yaw + angle)
         offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
-        obj.pose = Pose.from_xyz_yaw(centre[0] - offset[0], centre[1] - offset[1], obj.pose.position[2], yaw)
-        if name in self.tracks:
-            self.tracks[name].facing_decided = True
-        return True
+        return Pose.from_xyz_yaw(centre[0] - offset[0], centre[1] - offset[1], obj.pose.position[2], yaw)
+
+    def spot_pose_turned(self, spot_name, angle=np.pi):
+        """Where the spot would be if its object's estimate were turned by `angle` (a pure query: the
+        map is not changed), to try the other side of an object before deciding anything."""
+        spot = self.world.spot(spot_name)
+        return self._turned_pose(spot.object_name, angle).compose(spot.pose)
+
+    # The object's facing has one owner, its track here: whether acting on it has told which way
+    # its front is.  Once decided, a view that flips it (completion seeing its back as its front)
+    # moves the estimate's yaw only within a half turn of it.
+    def facing_decided(self, name):
+        return self.tracks[name].facing_decided
+
+    def decide_facing(self, name):
+        """Acting on the object (a door that opened, or one that did not on the other side) told
+        which way its estimate faces: keep it so."""
+        self.tracks[name].facing_decided = True
+
+    def reopen_facing(self, name):
+        """The estimate is a new one (found again elsewhere): what was decided for the old one no longer holds."""
+        self.tracks[name].facing_decided = False
 
     def negative_evidence(self, expected_visible, seen, stamp):
         """Lower the belief of objects the frame should have shown (`expected_visible`) but did not
@@ -284,12 +331,3 @@ def expected_visible(semantic_map, camera_pose, camera, depth, min_pixels=200, d
         if np.median(valid) >= local[0, 2] - depth_margin - 0.5 * float(np.max(obj.dimensions[:2])):
             names.append(name)
     return names
-
-
-def object_pose_from_box(box_pose, shape):
-    """The object's origin pose (on the floor) from its completed box's pose (box centre, object yaw)
-    and its class shape, which says where the box centre lies in the object's frame."""
-    yaw = box_pose.yaw
-    offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(shape.box_offset[None])[0]
-    position = box_pose.position - offset
-    return Pose.from_xyz_yaw(position[0], position[1], 0.0, yaw)

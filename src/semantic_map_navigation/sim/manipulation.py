@@ -25,6 +25,16 @@ class ManipulationError(ValueError):
     """A request that names something the world does not have."""
 
 
+@dataclass
+class SpotError:
+    """Where the robot truly stood, against the real spot, when it tried a manipulation."""
+    action: str
+    spot: str
+    distance: float  # m
+    yaw: float  # rad, absolute
+    succeeded: bool = False
+
+
 class Manipulator:
     def __init__(self, tolerance=None, open_angle=1.9, symmetric_classes=("table",)):
         self.symmetric_classes = symmetric_classes
@@ -32,6 +42,7 @@ class Manipulator:
         self.open_angle = open_angle
         self.holding = None  # name of the object in the gripper
         self.holding_object = None
+        self.spot_errors = []  # a SpotError per attempt, for the benchmark's last-metre figures
 
     def _check_pose(self, sim, spot_name, symmetric=False):
         try:
@@ -46,6 +57,7 @@ class Manipulator:
                 spot = twin
         distance = float(np.linalg.norm(base.position[:2] - spot.position[:2]))
         yaw_error = abs(wrap_angle(base.yaw - spot.yaw))
+        self.spot_errors.append(SpotError("", spot_name, distance, float(yaw_error)))
         if distance > self.tolerance.xy or yaw_error > self.tolerance.yaw:
             return (f"robot is {distance * 100:.0f} cm and {np.degrees(yaw_error):.0f} deg from the real "
                     f"'{spot_name}' (tolerance {self.tolerance.xy * 100:.0f} cm, {np.degrees(self.tolerance.yaw):.0f} deg)")
@@ -62,6 +74,13 @@ class Manipulator:
 
     def attempt(self, sim, action, target, furniture, spot):
         """(succeeded, message).  `target` is the object to grasp or place (ignored for doors)."""
+        checked = len(self.spot_errors)
+        ok, message = self._attempt(sim, action, target, furniture, spot)
+        if len(self.spot_errors) > checked:
+            self.spot_errors[-1].action, self.spot_errors[-1].succeeded = action, ok
+        return ok, message
+
+    def _attempt(self, sim, action, target, furniture, spot):
         if action not in ACTIONS:
             raise ManipulationError(f"unknown manipulation '{action}' (known: {', '.join(ACTIONS)})")
         try:

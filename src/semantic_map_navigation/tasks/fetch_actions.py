@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import wrap_angle
+from ..localisation.box_registration import register_box
 
 LOG = logging.getLogger(__name__)
 MODES = ("semantic", "geometric")
@@ -31,6 +32,14 @@ class FetchOptions:
     refine_threshold: float = 0.03  # m: the spot moved this much after the check: approach again
     refine_yaw_threshold: float = np.radians(3.0)
     max_refinements: int = 3
+    # The last metre: from the stand-off, the object's own shape is registered to the depth points
+    # (independently of the labels); a registration that moved it more than this is looked at again
+    # from the new stand-off, at most `max_registrations` times.
+    register_shape: bool = True
+    registration_recheck: float = 0.05  # m
+    registration_recheck_yaw: float = np.radians(3.0)
+    max_registrations: int = 2
+    spot_recheck: float = 0.015  # m: the look from the spot moved it more than this: correct the stance
     # move_base may end a goal short of a spot it cannot stand on (navfn moves a blocked goal to free
     # space nearby): ending farther than this from the spot counts as not reaching it.
     arrival_xy: float = 0.08  # m
@@ -45,7 +54,7 @@ class FetchActions:
         self.options = options or FetchOptions()
         self.look_places = list(look_places)  # (x, y, yaw) to look around from when turning in place fails
         self.door_failures = {}
-        self.facing_decided = set()
+        self.registrations = []  # (object, localisation.box_registration.Registration) of each close look
 
     def table(self):
         """PDDL action name -> implementation."""
@@ -114,7 +123,7 @@ class FetchActions:
                 if self._seen_since(name, since):
                     # Found again after it went missing: the estimate may be a new one, whose
                     # facing no door has tested yet.
-                    self.facing_decided.discard(name)
+                    self.map.reopen_facing(name)
                     return True, f"found after turning {np.degrees(turn * options.look_around_step):.0f} deg"
         return False, f"not found from {len(looked_from)} places"
 
@@ -168,37 +177,95 @@ class FetchActions:
                 ok, why = self._move_to_spot(name, spot, self.options.standoff, context)
                 if not ok:
                     break
+            if self.options.register_shape and self._register_shape(name, spot, context):
+                ok, why = self._drive_to_spot_precisely(name, spot, context)
+                if ok:
+                    return True, why
+                LOG.info("approach %s: the precise last stretch failed (%s); move_base instead", spot, why)
         # The stand-off pose may be blocked where the spot is not: then go straight to the spot.
         ok, why = self._move_to_spot(name, spot, 0.0, context)
         return (True, "at the spot") if ok else (False, f"move_base: {why}")
+
+    def _drive_to_spot_precisely(self, name, spot, context):
+        """The last stretch on odometry to the spot of the object as just registered; from the spot,
+        one more look corrects what the drive's odometry drift left (the object's face is still whole
+        in view there)."""
+        pose = self.map.spot_pose(spot)
+        ok, why = self.robot.drive_precisely(pose.position[0], pose.position[1], pose.yaw, context)
+        if not ok:
+            return False, why
+        result = self._register_once(name, context)
+        if result is not None and result.pose is not None:
+            after = self.map.spot_pose(spot)
+            if np.linalg.norm(after.position[:2] - pose.position[:2]) > self.options.spot_recheck or \
+                    abs(wrap_angle(after.yaw - pose.yaw)) > self.options.registration_recheck_yaw:
+                ok, why = self.robot.drive_precisely(after.position[0], after.position[1], after.yaw, context)
+                if not ok:
+                    return False, why
+        return True, "at the spot (registered)"
+
+    def _register_once(self, name, context):
+        """Register the object's shape in the next depth frame; the map takes a good fit."""
+        points = self.robot.observe_points(context)
+        if points is None:
+            return None
+        result = register_box(points, self.map.world.object(name), self.map.object_pose(name),
+                              viewpoint=self.robot.base_pose()[:2])
+        self.registrations.append((name, result))
+        if result.pose is not None:
+            self.map.place_measured(name, result.pose)
+        return result
+
+    def _register_shape(self, name, spot, context):
+        """Register the object's shape to the depth points seen from the stand-off and put the map's
+        estimate there, in the frame the robot has now, so that the short drive that follows ends at
+        the spot as the object really stands (odometry drift and map error since then cancel).
+        True when the last look registered it."""
+        for _ in range(self.options.max_registrations):
+            self.robot.look_at(self._object_centre(name), context)
+            if context.should_stop():
+                return False
+            result = self._register_once(name, context)
+            if result is None or result.pose is None:
+                LOG.info("approach %s: shape not registered (%s); keeping the estimate", name,
+                         "no depth frame" if result is None else result.reason)
+                return False
+            LOG.info("approach %s: shape registered, moved %.3f m and %.1f deg (RMS %.1f cm, %d points)", name,
+                     result.correction, np.degrees(result.turned), result.residual * 100, result.points)
+            if result.correction < self.options.registration_recheck and \
+                    abs(result.turned) < self.options.registration_recheck_yaw:
+                return True
+            ok, _ = self._move_to_spot(name, spot, self.options.standoff, context)
+            if not ok:
+                return False
+        return True
 
     def _move_to_spot(self, name, spot, standoff, context):
         """Drive to the spot (or `standoff` behind it).  When the spot itself cannot be reached, try
         the object turned around once: a symmetric object looks the same turned 180 deg, and one
         seen from behind is estimated facing the wrong way, which puts its spot on the other side
-        (unless acting on it already decided which way it faces)."""
-        def go():
-            pose = self.map.spot_pose(spot)
+        (unless acting on it already decided which way it faces).  Trying the other side asks the
+        map where the spot would be; the estimate turns only when that side is the one reached."""
+        def go(pose):
             x = pose.position[0] - standoff * np.cos(pose.yaw)
             y = pose.position[1] - standoff * np.sin(pose.yaw)
             ok, why = self.robot.move_to(x, y, pose.yaw, context)
             return ok, why, self._distance_from(x, y, pose.yaw) if ok else np.inf
 
-        ok, why, off = go()
+        ok, why, off = go(self.map.spot_pose(spot))
         arrived = ok and off <= self.options.arrival_xy
         if ok and not arrived:
             LOG.info("%s: move_base ended %.2f m from the goal", spot, off)
-        if arrived or standoff > 0.0 or name in self.facing_decided or context.should_stop():
+        if arrived or standoff > 0.0 or self.map.facing_decided(name) or context.should_stop():
             return ok, why
         if ok:
             why = f"stopped {off * 100:.0f} cm from the spot (it is blocked)"
-        self.map.turn_around(name)
-        turned_ok, turned_why, turned_off = go()
+        turned_ok, turned_why, turned_off = go(self.map.spot_pose_turned(spot))
         if turned_ok and turned_off <= off:
+            self.map.turn_around(name)  # the side reached; which way it faces is still for acting to tell
             return True, "reached the other side" if turned_off <= self.options.arrival_xy else turned_why
-        self.map.turn_around(name)
         if ok:  # the first side was nearer: back there
-            back_ok, back_why, _ = go()
+            back_ok, back_why, _ = go(self.map.spot_pose(spot))
             return back_ok, back_why
         return False, f"{why}; the other side: {turned_why}"
 
@@ -211,6 +278,8 @@ class FetchActions:
     # ------------------------------------------------------------------ manipulation
     def open_door(self, furniture, spot, context):
         ok, message = self.robot.manipulate("open-door", None, furniture, spot, context)
+        if ok and self.mode == "semantic":
+            self.map.decide_facing(furniture)  # its door opened where the map has its front
         if not ok and self.mode == "semantic":
             # A door that does not open where the map puts the front: first look again (the estimate
             # may just be a little off); the second time, the object was likely seen from behind:
@@ -219,7 +288,7 @@ class FetchActions:
             failures = self.door_failures[furniture] = self.door_failures.get(furniture, 0) + 1
             if failures in (2, 4):
                 self.map.turn_around(furniture)
-                self.facing_decided.add(furniture)
+                self.map.decide_facing(furniture)
                 message += "; its estimate is turned around to try the other side"
         return ok, message
 

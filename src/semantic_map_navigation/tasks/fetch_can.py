@@ -34,6 +34,8 @@ class FetchResult:
     failed_actions: list = field(default_factory=list)
     steps: list = field(default_factory=list)
     semantic_map: object = None  # the map at the end, to compare with the real world
+    spot_errors: list = field(default_factory=list)  # sim.manipulation.SpotError per manipulation tried
+    misfits: dict = field(default_factory=dict)  # detections dropped for not fitting their class, by reason
 
 
 def run_fetch_can(annotated, real, profile, mode="semantic", segmenter=None, labels="model", graph=None,
@@ -61,4 +63,5 @@ def run_fetch_can(annotated, real, profile, mode="semantic", segmenter=None, lab
     succeeded = outcome.status == "succeeded" and on_table
     message = outcome.message if on_table or outcome.status != "succeeded" else "goal reached but the can is not on the table"
     return FetchResult(succeeded, outcome.status, message, sim.time, outcome.failed_actions(),
-                       [(s.action[0], s.outcome, s.message) for s in outcome.steps], semantic_map)
+                       [(s.action[0], s.outcome, s.message) for s in outcome.steps], semantic_map,
+                       robot.manipulator.spot_errors, dict(perception.misfits))

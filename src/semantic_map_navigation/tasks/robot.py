@@ -23,5 +23,14 @@ class Robot(Protocol):
         """Feed this many fresh camera frames through segmentation and localisation into the semantic
         map; returns how many were processed."""
 
+    def drive_precisely(self, x, y, yaw, context) -> Tuple[bool, str]:
+        """Drive the last stretch (well under a metre, free of obstacles) to a map pose given as the
+        robot believes it now, closing the loop on odometry rather than the map: a localiser's
+        correction on the way must not move the goal.  Ends within about a centimetre."""
+
+    def observe_points(self, context):
+        """(N, 3) points of one fresh registered depth frame in the map (where the robot believes
+        its camera is), or None when none came: for registering an object's shape close up."""
+
     def manipulate(self, action, target, furniture, spot, context) -> Tuple[bool, str]:
         """open-door / close-door / grasp-object / place-object; (succeeded, message)."""

@@ -2,7 +2,9 @@
 and the unit tests run.  The ROS node drives the same actions through move_base and topics."""
 import numpy as np
 
+from ..camera_geometry import depth_to_points
 from ..geometry import Pose
+from .precise_drive import precise_goal_in_odom, precise_step
 from ..sim.manipulation import Manipulator
 from ..sim.planner import PlanningError
 
@@ -66,6 +68,30 @@ class SimRobot:
             self.perception.process(frame.frame.bgr, frame.frame.depth, self._believed_camera_pose(), frame.stamp, truth)
             done += 1
         return done
+
+    def drive_precisely(self, x, y, yaw, context, timeout=15.0):
+        """The goal is converted to the odometry frame once, then the base is steered there with
+        velocity commands (the base refuses steps into obstacles, as on the real robot)."""
+        goal_in_odom = precise_goal_in_odom((x, y, yaw), self.sim.believed_pose(), self.sim.odometry.odom_pose)
+        end = self.sim.time + timeout
+        while self.sim.time < end and not context.should_stop():
+            command, done = precise_step(goal_in_odom, self.sim.odometry.odom_pose, self.sim.profile)
+            if done:
+                self.sim.base.set_cmd_vel(np.zeros(3), self.sim.time)
+                return True, "at the goal (odometry)"
+            self.sim.base.set_cmd_vel(command, self.sim.time, timeout=0.2)
+            self.sim.step(render=False)
+        self.sim.base.set_cmd_vel(np.zeros(3), self.sim.time)
+        return False, "stopped" if context.should_stop() else "did not reach the goal in time"
+
+    def observe_points(self, context):
+        """The depth points of the next frame, in the map as the robot believes its camera stands."""
+        while not context.should_stop():
+            frame = self.sim.step(render=True)
+            if frame is not None:
+                points = depth_to_points(frame.frame.depth, self.sim.camera)
+                return self._believed_camera_pose().transform_points(points.reshape(-1, 3))
+        return None
 
     def manipulate(self, action, target, furniture, spot, context):
         ok, message = self.manipulator.attempt(self.sim, action, target, furniture, spot)

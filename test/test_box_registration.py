@@ -1,0 +1,114 @@
+"""Registering an object's known shape to rendered, noisy depth views: within 2 cm and 2 deg of the
+truth from estimates several centimetres and degrees off, near-square objects seen from a side
+and found turned by 90 degrees included; a clear failure, never a wrong pose, when it is not there."""
+import numpy as np
+import pytest
+
+from semantic_map_navigation.camera_geometry import depth_to_points
+from semantic_map_navigation.geometry import Pose, wrap_angle
+from semantic_map_navigation.localisation.box_registration import register_box, shape_boxes
+from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
+from semantic_map_navigation.robot_profile import load_profile
+from semantic_map_navigation.sim.render import Renderer
+
+FRIDGE, TABLE = "room73b2-hitachi-fiesta-refrigerator", "room73b2-karimoku-table"
+
+
+def view(world, robot, object_name, bearing, distance, rng):
+    """Noisy depth points (map frame) seen by `robot`'s camera from `distance` m off the object's box
+    centre, at `bearing` (rad, in the object's frame: 0 is straight in front)."""
+    profile = load_profile(robot)
+    camera = profile.camera.scaled(320, 240)
+    centre = world.box_centre(object_name)
+    direction = world.object_pose(object_name).yaw + bearing
+    x, y = centre[0] + distance * np.cos(direction), centre[1] + distance * np.sin(direction)
+    base = Pose.from_xyz_yaw(x, y, 0.0, direction + np.pi)
+    target = base.inverse().transform_points(np.array([[centre[0], centre[1], 0.7]]))[0]
+    camera_pose = base.compose(profile.optical_in_base(*profile.look_at_angles(target)))
+    frame = Renderer(world, camera).render(camera_pose, rng)
+    return camera_pose.transform_points(depth_to_points(frame.depth, camera).reshape(-1, 3)), (x, y)
+
+
+def off(pose, dx, dy, dyaw_deg):
+    return Pose.from_xyz_yaw(pose.position[0] + dx, pose.position[1] + dy, 0.0, pose.yaw + np.radians(dyaw_deg))
+
+
+def errors(result, truth, symmetric=False):
+    distance = float(np.linalg.norm(result.pose.position[:2] - truth.position[:2]))
+    yaw = abs(np.degrees(wrap_angle(result.pose.yaw - truth.yaw)))
+    return distance, (min(yaw, 180.0 - yaw) if symmetric else yaw)
+
+
+@pytest.fixture(scope="module")
+def worlds(room):
+    return [room] + [rearrange(room, seed, RearrangeOptions()) for seed in (2001, 2002)]
+
+
+@pytest.mark.parametrize("robot", ["pr2", "hrp2"])
+@pytest.mark.parametrize("bearing_deg", [0.0, 35.0, -30.0])
+def test_the_fridge_is_found_within_2_cm_and_2_deg(worlds, robot, bearing_deg):
+    rng = np.random.default_rng(int(abs(bearing_deg)) + 7)
+    for world in worlds:
+        truth = world.object_pose(FRIDGE)
+        points, viewpoint = view(world, robot, FRIDGE, np.radians(bearing_deg), 1.6, rng)
+        for dx, dy, dyaw in ((0.1, -0.08, 8.0), (-0.12, 0.06, -10.0)):
+            result = register_box(points, world.object(FRIDGE), off(truth, dx, dy, dyaw), viewpoint)
+            assert result.pose is not None, result.reason
+            distance, yaw = errors(result, truth)
+            assert distance <= 0.02 and yaw <= 2.0, (world.name, robot, bearing_deg, dx, dy, dyaw, distance, yaw)
+
+
+def test_a_fridge_seen_from_its_side_and_estimated_90_deg_off_is_turned_back(worlds):
+    """In rearranged rooms objects stand apart, so a view from the side shows a side face.  (In the
+    original room furniture flanks the fridge and only its front shows: a face of 0.54 m fits its
+    0.6 m side as well, and which one it is cannot be told from the shape.)"""
+    rng = np.random.default_rng(3)
+    for world in worlds[1:]:
+        truth = world.object_pose(FRIDGE)
+        # The view from 50 deg off its front shows the front and a side: their lengths differ.
+        points, viewpoint = view(world, "pr2", FRIDGE, np.radians(50.0), 1.7, rng)
+        result = register_box(points, world.object(FRIDGE), off(truth, 0.05, 0.03, 88.0), viewpoint)
+        assert result.pose is not None, result.reason
+        distance, yaw = errors(result, truth)
+        assert distance <= 0.02 and yaw <= 2.0, (world.name, distance, yaw)
+
+
+def test_the_table_top_is_registered_modulo_its_symmetry(worlds):
+    rng = np.random.default_rng(5)
+    for world in worlds:
+        truth = world.object_pose(TABLE)
+        points, viewpoint = view(world, "pr2", TABLE, np.radians(10.0), 1.6, rng)
+        result = register_box(points, world.object(TABLE), off(truth, -0.08, 0.1, 6.0), viewpoint)
+        assert result.pose is not None, result.reason
+        distance, yaw = errors(result, truth, symmetric=True)
+        assert distance <= 0.02 and yaw <= 2.0, (world.name, distance, yaw)
+
+
+def test_an_object_that_is_not_there_is_a_clear_failure(room):
+    rng = np.random.default_rng(11)
+    truth = room.object_pose(FRIDGE)
+    points, viewpoint = view(room, "pr2", FRIDGE, 0.0, 1.6, rng)
+    # Where the floor is empty (a metre in front of it), nothing fits.
+    in_front = truth.compose(Pose.from_xyz_yaw(1.0, 0.0, 0.0, 0.0))
+    result = register_box(points, room.object(FRIDGE), in_front, viewpoint)
+    assert result.pose is None and "points near the estimate" in result.reason
+    # Where an object of another shape stands (the table's place), its shape does not fit.
+    table = room.object_pose(TABLE)
+    points, viewpoint = view(room, "pr2", TABLE, 0.0, 1.6, rng)
+    result = register_box(points, room.object(FRIDGE), Pose.from_xyz_yaw(*table.position[:2], 0.0, table.yaw), viewpoint)
+    assert result.pose is None and result.reason, result
+    empty = register_box(np.zeros((0, 3)), room.object(FRIDGE), truth)
+    assert empty.pose is None and "points near the estimate" in empty.reason
+
+
+def test_a_closed_cabinet_is_its_envelope_and_an_open_door_is_left_out(room):
+    fridge = room.object(FRIDGE)
+    lows, highs = shape_boxes(fridge)
+    np.testing.assert_allclose(lows, [[-0.275, -0.27, 0.0]])
+    np.testing.assert_allclose(highs, [[0.34, 0.27, 1.45]])  # the door's front, not the handle's
+    opened = room.copy().object(FRIDGE)
+    next(p for p in opened.parts if p.hinge is not None).hinge.angle = 1.5
+    lows, highs = shape_boxes(opened)
+    assert len(lows) > 1 and highs[:, 0].max() <= 0.3 + 1e-9  # an open frame now, without its door
+    lows, highs = shape_boxes(room.object(TABLE))
+    np.testing.assert_allclose(lows, [[-0.4, -0.625, 0.67]])  # the top; the thin legs are too small
