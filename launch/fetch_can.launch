@@ -28,6 +28,7 @@
   <arg name="depth" default="$(arg camera_ns)/depth_registered/image_rect"/>
   <arg name="depth_info" default="$(arg camera_ns)/depth_registered/camera_info"/>
   <arg name="move_base" default="move_base"/>
+  <arg name="cmd_vel" default="/cmd_vel" doc="base velocity topic for the last stretch to a spot (geometry_msgs/Twist)"/>
   <arg name="manipulation_service" default="$(eval '/sim/manipulate' if arg('sim') else '')"
        doc="the robot's semantic_map_navigation/Manipulate service (no default with sim:=false)"/>
   <arg name="map_frame" default="map"/>
@@ -89,6 +90,9 @@
     <param name="move_base" value="$(arg move_base)"/>
     <param name="manipulation_service" value="$(arg manipulation_service)"/>
     <param name="map_frame" value="$(arg map_frame)"/>
+    <param name="depth" value="$(arg depth)"/>
+    <param name="depth_info" value="$(arg depth_info)"/>
+    <param name="cmd_vel" value="$(arg cmd_vel)"/>
     <param name="wait_for_inputs" value="$(arg wait_for_inputs)"/>
     <param name="wait_timeout" value="$(arg wait_timeout)"/>
     <param name="wait_for_start" value="$(arg wait_for_start)"/>

@@ -45,6 +45,7 @@ class Registration:
     correction: float  # m the box centre moved from the estimate
     turned: float  # rad the result is turned from the estimate
     reason: str = ""  # why it failed
+    turned_around: bool = False  # the caller found it facing the other way (its front features) and turned it
 
 
 def shape_boxes(world_object, small_share=0.05, closed_coverage=0.5):
@@ -216,3 +217,33 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None):
         return Registration(None, rms, matched, correction, turned,
                             f"its shape explains only {matched} of {len(chosen)} points there")
     return Registration(pose, rms, matched, correction, turned)
+
+
+def front_features(world_object, small_share=0.05):
+    """The small parts that stand out of an object's front face (+x, beyond its shape's envelope):
+    the fridge's handle.  Boxes (lows, highs) in the object's frame; none for an object without."""
+    front = shape_boxes(world_object, small_share)[1][:, 0].max()
+    parts = [p for p in world_object.parts if p.box_max[0] > front + 0.005 and p.box_min[0] >= front - 0.01]
+    return [(p.box_min.astype(float), p.box_max.astype(float)) for p in parts]
+
+
+def front_evidence(points, world_object, pose, min_points=15, margin=0.01):
+    """Does the face of the registered object (`pose`) that its +x points to carry its front
+    features?  Points where a feature would be either stand out of the face (it is the front:
+    +1), or lie in the face's plane (it is the back, seen where the front was expected: -1); 0
+    when the features are not in view, or the object has none."""
+    features = front_features(world_object)
+    if not features:
+        return 0
+    local = pose.inverse().transform_points(np.asarray(points, float).reshape(-1, 3))
+    local = local[np.all(np.isfinite(local), axis=1)]
+    face = float(shape_boxes(world_object)[1][:, 0].max())  # the envelope's front plane
+    standing_out = in_plane = 0
+    for low, high in features:
+        window = (np.all(local[:, 1:] >= low[1:] - margin, axis=1) & np.all(local[:, 1:] <= high[1:] + margin, axis=1))
+        x = local[window, 0]
+        standing_out += int(np.sum((x > face + 0.5 * (high[0] - face)) & (x < high[0] + 2 * margin)))
+        in_plane += int(np.sum((x > face - 2 * margin) & (x <= face + 0.5 * (high[0] - face))))
+    if standing_out + in_plane < min_points:
+        return 0
+    return 1 if standing_out > in_plane else -1

@@ -74,6 +74,16 @@ class Localiser:
         bins = np.clip(np.searchsorted(edges, along, side="right") - 1, 0, pieces - 1)
         return [members[bins == k] for k in range(pieces)]
 
+    def _below_class_top(self, class_points, part, label, margin=0.1):
+        """A cluster's points no higher than its class's top (plus a margin): labels that spill onto
+        the wall above a fridge are not the fridge, and must neither stretch its box nor get a
+        true detection rejected as too tall.  The cluster as it was when too few points remain."""
+        shape = self.shapes.get(label)
+        if shape is None or not self.options.check_class:
+            return part
+        kept = part[class_points[part, 2] <= shape.dimensions[2] + margin]
+        return kept if len(kept) >= max(self.options.min_size, 0.3 * len(part)) else part
+
     def process(self, labels, points, camera_pose):
         """labels (H, W) ints and organized points (H, W, 3) of one frame in the camera's optical
         frame; camera_pose puts that frame in the target frame (z up, floor at 0)."""
@@ -131,6 +141,7 @@ class Localiser:
                 clusters = clusters[:1]
             for members in clusters:
                 for part in self.split_oversized(class_points, class_normals, members, label):
+                    part = self._below_class_top(class_points, part, label)
                     if len(part) < 3:
                         continue
                     box = fit_box(class_points[part], options.box_yaw,

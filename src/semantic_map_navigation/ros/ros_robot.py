@@ -6,12 +6,14 @@ import actionlib
 import numpy as np
 import rospy
 from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from sensor_msgs.msg import CameraInfo, Image
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from ..camera_geometry import depth_to_points
 from ..geometry import Pose
+from ..tasks.precise_drive import precise_goal_in_odom, precise_step
 from ..msg import BoundingBoxArray
 from ..srv import AdjustObject, GetObjectPose, GetSpotPose, Manipulate
 from . import messages
@@ -21,9 +23,11 @@ from .validation import InputRejected, check_camera_info, check_image
 class RosRobot:
     def __init__(self, profile, tf_buffer, map_frame="map", move_base="move_base", map_objects="semantic_map/output/objects",
                  manipulation_service="/sim/manipulate", service_timeout=10.0, frame_timeout=5.0,
-                 depth_topic="depth_registered/image_rect", depth_info_topic="depth_registered/camera_info"):
+                 depth_topic="depth_registered/image_rect", depth_info_topic="depth_registered/camera_info",
+                 cmd_vel="/cmd_vel"):
         self.profile, self.tf_buffer, self.map_frame = profile, tf_buffer, map_frame
         self.depth_topic, self.depth_info_topic = depth_topic, depth_info_topic
+        self.cmd_vel_pub = rospy.Publisher(cmd_vel, Twist, queue_size=1)
         self.frame_timeout, self.service_timeout = frame_timeout, service_timeout
         self.move_base = actionlib.SimpleActionClient(move_base, MoveBaseAction)
         self.head_pub = rospy.Publisher(profile.head_command_topic, JointTrajectory, queue_size=1)
@@ -89,6 +93,38 @@ class RosRobot:
                                        f"{self.frame_timeout * frames:.0f} s: is the camera or the localisation silent?")
                 self.updated.wait(0.2)
             return fresh()
+
+    def _pose2d(self, target, source):
+        pose = messages.lookup_pose(self.tf_buffer, target, source, rospy.Time(0), 1.0)
+        return None if pose is None else np.array([pose.position[0], pose.position[1], pose.yaw])
+
+    def _command(self, velocity):
+        twist = Twist()
+        twist.linear.x, twist.linear.y, twist.angular.z = (float(v) for v in velocity)
+        self.cmd_vel_pub.publish(twist)
+
+    def drive_precisely(self, x, y, yaw, context, timeout=15.0):
+        """The last stretch with velocity commands, the loop closed on TF odom -> base."""
+        odom, base = self.profile.frames["odom"], self.profile.frames["base"]
+        base_in_odom = self._pose2d(odom, base)
+        if base_in_odom is None:
+            return False, f"no TF {odom} -> {base}"
+        goal = precise_goal_in_odom((x, y, yaw), self.base_pose(), base_in_odom)
+        end = rospy.get_time() + timeout
+        rate = rospy.Rate(20.0)
+        try:
+            while rospy.get_time() < end and not context.should_stop() and not rospy.is_shutdown():
+                current = self._pose2d(odom, base)
+                if current is None:
+                    return False, f"TF {odom} -> {base} stopped"
+                command, done = precise_step(goal, current, self.profile)
+                if done:
+                    return True, "at the goal (odometry)"
+                self._command(command)
+                rate.sleep()
+        finally:
+            self._command(np.zeros(3))
+        return False, "stopped" if context.should_stop() else "did not reach the goal in time"
 
     def observe_points(self, context):
         """The points of the next registered depth image, in the map as TF has the camera then; None

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import wrap_angle
-from ..localisation.box_registration import register_box
+from ..localisation.box_registration import front_evidence, register_box
 
 LOG = logging.getLogger(__name__)
 MODES = ("semantic", "geometric")
@@ -184,36 +184,58 @@ class FetchActions:
                 LOG.info("approach %s: the precise last stretch failed (%s); move_base instead", spot, why)
         # The stand-off pose may be blocked where the spot is not: then go straight to the spot.
         ok, why = self._move_to_spot(name, spot, 0.0, context)
+        if ok and self.options.register_shape:
+            ok, why = self._correct_from_spot(name, spot, context)
+            return (True, why) if ok else (False, f"the stance at the spot: {why}")
         return (True, "at the spot") if ok else (False, f"move_base: {why}")
 
     def _drive_to_spot_precisely(self, name, spot, context):
-        """The last stretch on odometry to the spot of the object as just registered; from the spot,
-        one more look corrects what the drive's odometry drift left (the object's face is still whole
-        in view there)."""
+        """The last stretch on odometry to the spot of the object as just registered."""
         pose = self.map.spot_pose(spot)
         ok, why = self.robot.drive_precisely(pose.position[0], pose.position[1], pose.yaw, context)
-        if not ok:
-            return False, why
+        return self._correct_from_spot(name, spot, context) if ok else (False, why)
+
+    def _correct_from_spot(self, name, spot, context):
+        """One more look from the spot (the object's face is still whole in view there) corrects
+        what odometry drift or move_base's goal tolerance left."""
+        before = self.map.spot_pose(spot)
+        self.robot.look_at(self._object_centre(name), context)
         result = self._register_once(name, context)
-        if result is not None and result.pose is not None:
-            after = self.map.spot_pose(spot)
-            if np.linalg.norm(after.position[:2] - pose.position[:2]) > self.options.spot_recheck or \
-                    abs(wrap_angle(after.yaw - pose.yaw)) > self.options.registration_recheck_yaw:
-                ok, why = self.robot.drive_precisely(after.position[0], after.position[1], after.yaw, context)
-                if not ok:
-                    return False, why
-        return True, "at the spot (registered)"
+        if result is None or result.pose is None:
+            return True, "at the spot"
+        if result.turned_around:  # this is its back: its spot is on the other side
+            return False, "its back is here: the estimate is turned around to approach its front"
+        after = self.map.spot_pose(spot)
+        base = np.array(self.robot.base_pose())
+        off = float(np.linalg.norm(after.position[:2] - base[:2]))
+        if off > self.options.spot_recheck or abs(wrap_angle(after.yaw - base[2])) > self.options.registration_recheck_yaw:
+            ok, why = self.robot.drive_precisely(after.position[0], after.position[1], after.yaw, context)
+            if not ok:
+                return False, why
+        moved = float(np.linalg.norm(after.position[:2] - before.position[:2]))
+        return True, f"at the spot (its shape registered; it moved {moved * 100:.0f} cm)"
 
     def _register_once(self, name, context):
-        """Register the object's shape in the next depth frame; the map takes a good fit."""
+        """Register the object's shape in the next depth frame; the map takes a good fit.  Its front
+        features (the fridge's handle) then tell the facing: where they should stand out and the
+        face is flat, the robot is looking at its back, and the estimate is turned around."""
         points = self.robot.observe_points(context)
         if points is None:
             return None
-        result = register_box(points, self.map.world.object(name), self.map.object_pose(name),
-                              viewpoint=self.robot.base_pose()[:2])
+        obj = self.map.world.object(name)
+        result = register_box(points, obj, self.map.object_pose(name), viewpoint=self.robot.base_pose()[:2])
         self.registrations.append((name, result))
-        if result.pose is not None:
-            self.map.place_measured(name, result.pose)
+        if result.pose is None:
+            return result
+        self.map.place_measured(name, result.pose)
+        evidence = front_evidence(points, obj, result.pose)
+        if evidence > 0:
+            self.map.decide_facing(name)
+        elif evidence < 0:
+            LOG.info("%s: its front features are not where the estimate has its front: turned around", name)
+            self.map.turn_around(name)
+            self.map.decide_facing(name)
+            result.turned_around = True
         return result
 
     def _register_shape(self, name, spot, context):
@@ -232,7 +254,7 @@ class FetchActions:
                 return False
             LOG.info("approach %s: shape registered, moved %.3f m and %.1f deg (RMS %.1f cm, %d points)", name,
                      result.correction, np.degrees(result.turned), result.residual * 100, result.points)
-            if result.correction < self.options.registration_recheck and \
+            if not result.turned_around and result.correction < self.options.registration_recheck and \
                     abs(result.turned) < self.options.registration_recheck_yaw:
                 return True
             ok, _ = self._move_to_spot(name, spot, self.options.standoff, context)
