@@ -42,7 +42,29 @@ def run_one(job):
     return dict(seed=seed, robot=robot, mode=mode, labels=labels, ok=result.succeeded, sim_time=result.sim_time,
                 wall=time.perf_counter() - start, moved=moved, ended_at=last_failure if not result.succeeded else "",
                 failed=[s[0] for s in result.steps if s[1] != "succeeded"],
-                spot_errors=[(e.distance, e.yaw) for e in result.spot_errors])
+                spot_errors=[(e.distance, e.yaw) for e in result.spot_errors], misfits=result.misfits)
+
+
+def through_ros(job, port):
+    """The same run through the ROS graph (fetch_can.launch via `fetch_can`, the simulator at full
+    speed) on its own master; (succeeded, wall seconds)."""
+    import subprocess
+    import tempfile
+    from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
+    from semantic_map_navigation.world import load_world
+    seed, robot, mode, labels, model = job
+    with tempfile.TemporaryDirectory() as scratch:
+        real = load_world(ROOT / "worlds" / "room73b2.yaml")
+        if seed is not None:
+            real = rearrange(real, seed, RearrangeOptions())
+        world_file = os.path.join(scratch, "real.yaml")
+        real.save(world_file)
+        env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOME=scratch)
+        command = [sys.executable, str(ROOT / "scripts" / "fetch_can"), f"real_world:={world_file}", f"robot:={robot}",
+                   f"mode:={mode}", f"labels:={labels}", f"model:={model}", f"seed:={seed or 0}", "real_time_factor:=0"]
+        start = time.perf_counter()
+        run = subprocess.run(command, env=env, capture_output=True, text=True, timeout=1800)
+        return run.returncode == 0, time.perf_counter() - start
 
 
 def main():
@@ -53,6 +75,8 @@ def main():
     parser.add_argument("--oracle", action="store_true", help="also run with the simulator's true labels")
     parser.add_argument("--robots", nargs="+", default=["pr2", "hrp2"])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--through-ros", type=int, default=0, metavar="N",
+                        help="also run the first N semantic runs of each robot through fetch_can.launch")
     args = parser.parse_args()
     configs = [(mode, "model") for mode in ("semantic", "geometric")] + ([("semantic", "truth")] if args.oracle else [])
     seeds = [None] + list(range(args.first_seed, args.first_seed + args.rearrangements))
@@ -87,6 +111,22 @@ def main():
     failed_steps = Counter(step for r in rows if r["mode"] == "semantic" for step in r["failed"])
     print("failed actions along the way (semantic runs, recovered or not): "
           + ", ".join(f"{k} {v}" for k, v in failed_steps.most_common()))
+    misfits = Counter()
+    for r in rows:
+        misfits.update(r["misfits"])
+    print("detections rejected for not fitting their class (semantic runs): "
+          + (", ".join(f"{k} {v}" for k, v in misfits.most_common()) or "none"))
+    if args.through_ros:
+        chosen = [(job, row) for job, row in zip(jobs, rows) if row["mode"] == "semantic" and row["seed"] is not None]
+        sample = [pair for robot in args.robots for pair in [p for p in chosen if p[1]["robot"] == robot][:args.through_ros]]
+        print(f"\nthrough the ROS graph (fetch_can.launch, sim at full speed), {len(sample)} runs:")
+        agree = 0
+        for index, (job, row) in enumerate(sample):
+            ok, wall = through_ros(job, 11500 + index)
+            agree += ok == row["ok"]
+            print(f"  {row['robot']:5} seed {row['seed']} {row['labels']:6}: in-process {'ok' if row['ok'] else 'failed'}, "
+                  f"ROS {'ok' if ok else 'failed'} ({wall:.0f} s wall)")
+        print(f"  outcomes agree in {agree} of {len(sample)}")
 
 
 if __name__ == "__main__":

@@ -17,7 +17,9 @@
   <arg name="use_cached_graph" default="false"/>
   <arg name="graph_dot" default="" doc="write the transition graph as DOT here"/>
   <arg name="graph_png" default="" doc="and as PNG here (Graphviz)"/>
-  <arg name="save_map" default="" doc="write the updated semantic map here on shutdown"/>
+  <arg name="save_map" default="" doc="the updated semantic map is written here when the task ends (default ROS_HOME/semantic_map.yaml)"/>
+  <arg name="exit_when_done" default="true"
+       doc="the launch ends when the task ends (rosrun semantic_map_navigation fetch_can gives its exit status)"/>
   <arg name="width" default="320"/>
   <arg name="height" default="240"/>
   <arg name="real_time_factor" default="1.0" doc="(sim) sim seconds per wall second; 0: as fast as it can"/>
@@ -76,7 +78,8 @@
     <param name="save_path" value="$(arg save_map)"/>
   </node>
 
-  <node name="task_executor" pkg="semantic_map_navigation" type="task_executor" output="screen">
+  <node name="task_executor" pkg="semantic_map_navigation" type="task_executor" output="screen"
+        required="$(arg exit_when_done)">
     <param name="world" value="$(arg world)"/>
     <param name="robot" value="$(arg robot)"/>
     <param name="mode" value="$(arg mode)"/>
@@ -93,6 +96,8 @@
     <param name="depth" value="$(arg depth)"/>
     <param name="depth_info" value="$(arg depth_info)"/>
     <param name="cmd_vel" value="$(arg cmd_vel)"/>
+    <param name="exit_when_done" value="$(arg exit_when_done)"/>
+    <param name="save_map" value="$(arg save_map)"/>
     <param name="wait_for_inputs" value="$(arg wait_for_inputs)"/>
     <param name="wait_timeout" value="$(arg wait_timeout)"/>
     <param name="wait_for_start" value="$(arg wait_for_start)"/>

@@ -73,3 +73,11 @@ def wrap_angle(angle):
 def pose2d_to_matrix(x, y, yaw):
     c, s = np.cos(yaw), np.sin(yaw)
     return np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]])
+
+
+def turned_about(pose, point, angle):
+    """A yaw-only `pose` turned by `angle` about `point` (x, y in the pose's own frame, e.g. an
+    object's box centre), which stays where it was; the height is kept."""
+    x, y = float(point[0]), float(point[1])
+    turned = (pose.compose(Pose.from_xyz_yaw(x, y, 0.0, angle)).compose(Pose.from_xyz_yaw(-x, -y, 0.0, 0.0)))
+    return Pose.from_xyz_yaw(turned.position[0], turned.position[1], pose.position[2], turned.yaw)

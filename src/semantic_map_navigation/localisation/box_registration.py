@@ -17,7 +17,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..geometry import Pose, wrap_angle
+from ..geometry import Pose, turned_about, wrap_angle
 
 
 @dataclass
@@ -145,12 +145,6 @@ def _fit(points, lows, highs, options):
     return angle, shift, rms, int(matched.sum()), score
 
 
-def _turned_about_centre(pose, centre):
-    """`pose` turned by 180 degrees about the point `centre` (x, y in the object's frame)."""
-    flipped = pose.compose(Pose.from_xyz_yaw(2 * centre[0], 2 * centre[1], 0.0, np.pi))
-    return Pose.from_xyz_yaw(flipped.position[0], flipped.position[1], pose.position[2], flipped.yaw)
-
-
 def register_box(points, world_object, estimate, viewpoint=None, options=None):
     """Register `world_object`'s shape (its parts) to `points` (N, 3) in the map, starting from
     `estimate` (its origin pose in the map).  Returns a Registration; on failure its pose is None
@@ -202,7 +196,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None):
     if turn != 0.0 and viewpoint is not None:
         towards = np.arctan2(viewpoint[1] - pose.position[1], viewpoint[0] - pose.position[0])
         if abs(wrap_angle(pose.yaw - towards)) > np.pi / 2:
-            pose = _turned_about_centre(pose, centre)  # the same fit, its front towards the camera
+            pose = turned_about(pose, centre, np.pi)  # the same fit, its front towards the camera
     moved_centre = pose.transform_points(np.r_[centre, 0.0][None])[0, :2]
     correction = float(np.linalg.norm(moved_centre - estimate.transform_points(np.r_[centre, 0.0][None])[0, :2]))
     turned = wrap_angle(pose.yaw - estimate.yaw)

@@ -28,6 +28,14 @@ def goal_status_name(state):
     return _GOAL_STATUS_NAMES.get(state, f"status {state}")
 
 
+def cancel_and_wait(client, timeout=2.0):
+    """Cancel an actionlib SimpleActionClient's goal and wait until the server has ended it, so the
+    next goal is not sent while the old one's transitions still arrive (actionlib then logs "Got a
+    transition callback on a goal handle that we're not tracking")."""
+    client.cancel_goal()
+    client.wait_for_result(rospy.Duration(timeout))
+
+
 def header(frame_id, stamp_seconds):
     return Header(frame_id=frame_id, stamp=rospy.Time.from_sec(stamp_seconds))
 

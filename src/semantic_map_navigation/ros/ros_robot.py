@@ -12,7 +12,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from ..camera_geometry import depth_to_points
-from ..geometry import Pose
+from ..geometry import Pose, turned_about
 from ..tasks.precise_drive import precise_goal_in_odom, precise_step
 from ..msg import BoundingBoxArray
 from ..srv import AdjustObject, GetObjectPose, GetSpotPose, Manipulate
@@ -61,7 +61,7 @@ class RosRobot:
             if self.move_base.wait_for_result(rospy.Duration(0.2)):
                 break
             if context.should_stop():
-                self.move_base.cancel_goal()
+                messages.cancel_and_wait(self.move_base)
                 return False, "stopped (timeout or preemption)"
         state = self.move_base.get_state()
         return state == GoalStatus.SUCCEEDED, self.move_base.get_goal_status_text() or messages.goal_status_name(state)
@@ -221,10 +221,6 @@ class SemanticMapClient:
         """Where the spot would be with its object's estimate turned by 180 deg about its box centre
         (asked of the map's current estimate; nothing changes)."""
         spot = self.world.spot(spot_name)
-        response = self._get(spot.object_name)
         obj = self.world.object(spot.object_name)
-        yaw = messages.pose_from_msg(response.pose.pose).yaw + np.pi
-        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
-        centre = np.array([response.box_center.x, response.box_center.y])
-        turned = Pose.from_xyz_yaw(centre[0] - offset[0], centre[1] - offset[1], 0.0, yaw)
-        return turned.compose(spot.pose)
+        pose = self.object_pose(spot.object_name)
+        return turned_about(pose, (obj.box_min + obj.box_max) / 2.0, np.pi).compose(spot.pose)

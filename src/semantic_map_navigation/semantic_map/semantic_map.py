@@ -14,7 +14,7 @@ from typing import Dict, List
 import numpy as np
 
 from ..camera_geometry import project_to_pixels
-from ..geometry import Pose, wrap_angle
+from ..geometry import Pose, turned_about, wrap_angle
 from ..world import WorldObject
 
 
@@ -239,10 +239,7 @@ class SemanticMap:
 
     def _turned_pose(self, name, angle):
         obj = self.world.object(name)
-        centre = self.world.box_centre(name)
-        yaw = wrap_angle(obj.pose.yaw + angle)
-        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, yaw).transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0]
-        return Pose.from_xyz_yaw(centre[0] - offset[0], centre[1] - offset[1], obj.pose.position[2], yaw)
+        return turned_about(obj.pose, (obj.box_min + obj.box_max) / 2.0, angle)
 
     def spot_pose_turned(self, spot_name, angle=np.pi):
         """Where the spot would be if its object's estimate were turned by `angle` (a pure query: the
