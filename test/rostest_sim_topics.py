@@ -8,8 +8,11 @@ import numpy as np
 import rospy
 import rostest
 import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist, Vector3
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from semantic_map_navigation.msg import BoundingBoxArray
 from semantic_map_navigation.robot_profile import load_profile
@@ -112,6 +115,31 @@ class SimTopicsTest(unittest.TestCase):
         for parent, child in (("map", "odom"), ("odom", "base"), ("base", "base_link"), ("base_link", "head_pan"),
                               ("head_pan", "head_tilt"), ("head_tilt", "camera"), ("camera", "optical")):
             self.tf_buffer.lookup_transform(frames[parent], frames[child], rospy.Time(0), rospy.Duration(1.0))
+
+    def test_zz_non_finite_commands_are_dropped_and_counted(self):
+        """Runs last (the sim goes on afterwards, but its base must not have moved to NaN)."""
+        statuses = {}
+        rospy.Subscriber("/diagnostics", DiagnosticArray,
+                         lambda msg: statuses.update({s.name: {v.key: v.value for v in s.values} for s in msg.status}))
+        cmd_vel = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+        head = rospy.Publisher(self.profile.head_command_topic, JointTrajectory, queue_size=1)
+        goal = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1)
+        deadline = rospy.get_time() + 10.0
+        while (cmd_vel.get_num_connections() == 0 or head.get_num_connections() == 0) and rospy.get_time() < deadline:
+            rospy.sleep(0.1)
+        for _ in range(3):
+            cmd_vel.publish(Twist(linear=Vector3(float("nan"), 0.0, 0.0)))
+            head.publish(JointTrajectory(joint_names=[self.profile.pan.joint, self.profile.tilt.joint],
+                                         points=[JointTrajectoryPoint(positions=[float("nan"), 0.0])]))
+            rospy.sleep(0.3)
+        nan_goal = PoseStamped(header=messages.header("map", rospy.get_time()))
+        nan_goal.pose.position.x = float("inf")
+        goal.publish(nan_goal)
+        rospy.sleep(2.0)
+        base = self.tf_buffer.lookup_transform(self.profile.frames["map"], self.profile.frames["base"], rospy.Time(0),
+                                               rospy.Duration(2.0)).transform
+        self.assertTrue(np.all(np.isfinite([base.translation.x, base.translation.y, base.rotation.z, base.rotation.w])))
+        self.assertGreater(int(statuses.get("sim: inputs", {}).get("dropped: not_finite", 0)), 0, statuses)
 
 
 if __name__ == "__main__":
