@@ -45,7 +45,6 @@ class Registration:
     correction: float  # m the box centre moved from the estimate
     turned: float  # rad the result is turned from the estimate
     reason: str = ""  # why it failed
-    turned_around: bool = False  # the caller found it facing the other way (its front features) and turned it
 
 
 def shape_boxes(world_object, small_share=0.05, closed_coverage=0.5):
@@ -213,12 +212,12 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None):
     return Registration(pose, rms, matched, correction, turned)
 
 
-def front_features(world_object, small_share=0.05):
-    """The small parts that stand out of an object's front face (+x, beyond its shape's envelope):
-    the fridge's handle.  Boxes (lows, highs) in the object's frame; none for an object without."""
-    front = shape_boxes(world_object, small_share)[1][:, 0].max()
+def front_features(world_object):
+    """(x of the shape's front face, the small parts standing out of it: the fridge's handle), the
+    parts as boxes (low, high) in the object's frame; none for an object without."""
+    front = float(shape_boxes(world_object)[1][:, 0].max())
     parts = [p for p in world_object.parts if p.box_max[0] > front + 0.005 and p.box_min[0] >= front - 0.01]
-    return [(p.box_min.astype(float), p.box_max.astype(float)) for p in parts]
+    return front, [(p.box_min.astype(float), p.box_max.astype(float)) for p in parts]
 
 
 def front_evidence(points, world_object, pose, min_points=15, margin=0.01):
@@ -226,12 +225,11 @@ def front_evidence(points, world_object, pose, min_points=15, margin=0.01):
     features?  Points where a feature would be either stand out of the face (it is the front:
     +1), or lie in the face's plane (it is the back, seen where the front was expected: -1); 0
     when the features are not in view, or the object has none."""
-    features = front_features(world_object)
+    face, features = front_features(world_object)
     if not features:
         return 0
     local = pose.inverse().transform_points(np.asarray(points, float).reshape(-1, 3))
     local = local[np.all(np.isfinite(local), axis=1)]
-    face = float(shape_boxes(world_object)[1][:, 0].max())  # the envelope's front plane
     standing_out = in_plane = 0
     for low, high in features:
         window = (np.all(local[:, 1:] >= low[1:] - margin, axis=1) & np.all(local[:, 1:] <= high[1:] + margin, axis=1))

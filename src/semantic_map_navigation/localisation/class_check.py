@@ -62,14 +62,14 @@ def pinhole_from_cloud(points, samples=2000):
     return fx, fy, cx, cy
 
 
-def top_confirmed(observed, class_height, points, camera_pose, options=None):
+def top_confirmed(observed, class_height, points, camera_pose, camera, options=None):
     """Whether the view shows the space where the rest of the object would be if it were as tall
     as its class, and shows it empty: points sampled in that space (above the observed top, over its
     footprint) project to pixels whose depth lies beyond them.  Something nearer in front, no
     reading, the image's border, or a surface there (the object continuing, unlabelled) confirm
-    nothing.  `points` is the frame's organized cloud (optical frame), `camera_pose` puts it in the map."""
+    nothing.  `points` is the frame's organized cloud (optical frame), `camera_pose` puts it in the map,
+    `camera` is pinhole_from_cloud(points) (fitted once per frame)."""
     options = options or ClassCheckOptions()
-    camera = pinhole_from_cloud(points)
     top = float(observed.centre[2] + observed.dimensions[2] / 2.0)
     if camera is None or class_height - top < options.top_tolerance:
         return False

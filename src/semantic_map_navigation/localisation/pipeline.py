@@ -7,7 +7,7 @@ import numpy as np
 
 from .box_fit import Box, fit_box, organized_normals
 from .clustering import dbscan_clusters, euclidean_clusters, voxel_clusters, voxel_downsample
-from .class_check import shape_problem, top_confirmed
+from .class_check import pinhole_from_cloud, shape_problem, top_confirmed
 from .completion import CompletedObject, complete
 from .indices import label_indices, stride_mask
 
@@ -119,6 +119,7 @@ class Localiser:
             grid_width = grid_normals.shape[1]
             normals = grid_normals.reshape(-1, 3)
         lap("normals")
+        intrinsics = None
         cluster = dbscan_clusters if options.clustering == "open3d" else euclidean_clusters
         for label, index in per_class.items():
             class_points = flat_points[index] @ rotation.T + camera_pose.position
@@ -153,7 +154,10 @@ class Localiser:
                                      rows.max() >= height - border or cols.max() >= width - border)
                     detection = Detection(label, index[part], box, truncated=truncated)
                     if options.check_class and label in self.shapes:
-                        seen_top = top_confirmed(box, float(self.shapes[label].dimensions[2]), points, camera_pose)
+                        if intrinsics is None:  # fitted once per frame, when a cluster is first checked
+                            intrinsics = [pinhole_from_cloud(points)]
+                        seen_top = top_confirmed(box, float(self.shapes[label].dimensions[2]), points, camera_pose,
+                                                 intrinsics[0])
                         detection.rejected = shape_problem(box, self.shapes[label], seen_top) or ""
                         if detection.rejected:
                             result.rejected.append(detection)

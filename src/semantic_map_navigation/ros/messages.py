@@ -194,19 +194,15 @@ def camera_from_info(msg):
     return CameraModel(msg.width, msg.height, k[0], k[4], k[2], k[5], 0.0, np.inf)
 
 
-def label_boxes_from_msg(msg):
-    """LabelBoxes of a BoundingBoxArray; boxes with NaN or non-positive sizes are skipped."""
+def label_boxes(boxes):
+    """LabelBoxes of BoundingBox messages that validation.usable_boxes kept (quaternions normalised)."""
     from semantic_map_navigation.dataset.boxes import LabelBox
-    boxes = []
-    for box in msg.boxes:
-        dimensions = np.array([box.dimensions.x, box.dimensions.y, box.dimensions.z])
+    out = []
+    for box in boxes:
         pose = pose_from_msg(box.pose)
-        if not (np.all(np.isfinite(dimensions)) and np.all(dimensions > 0) and np.all(np.isfinite(pose.position))
-                and np.linalg.norm(pose.orientation) > 1e-6):
-            continue
         pose.orientation = pose.orientation / np.linalg.norm(pose.orientation)
-        boxes.append(LabelBox(pose, dimensions, int(box.label)))
-    return boxes
+        out.append(LabelBox(pose, np.array([box.dimensions.x, box.dimensions.y, box.dimensions.z]), int(box.label)))
+    return out
 
 
 def pose_from_transform(transform):

@@ -54,7 +54,6 @@ class FetchActions:
         self.options = options or FetchOptions()
         self.look_places = list(look_places)  # (x, y, yaw) to look around from when turning in place fails
         self.door_failures = {}
-        self.registrations = []  # (object, localisation.box_registration.Registration) of each close look
 
     def table(self):
         """PDDL action name -> implementation."""
@@ -199,11 +198,10 @@ class FetchActions:
         """One more look from the spot (the object's face is still whole in view there) corrects
         what odometry drift or move_base's goal tolerance left."""
         before = self.map.spot_pose(spot)
-        self.robot.look_at(self._object_centre(name), context)
-        result = self._register_once(name, context)
+        result, turned_around = self._register_once(name, context)
         if result is None or result.pose is None:
             return True, "at the spot"
-        if result.turned_around:  # this is its back: its spot is on the other side
+        if turned_around:  # this is its back: its spot is on the other side
             return False, "its back is here: the estimate is turned around to approach its front"
         after = self.map.spot_pose(spot)
         base = np.array(self.robot.base_pose())
@@ -216,17 +214,18 @@ class FetchActions:
         return True, f"at the spot (its shape registered; it moved {moved * 100:.0f} cm)"
 
     def _register_once(self, name, context):
-        """Register the object's shape in the next depth frame; the map takes a good fit.  Its front
-        features (the fridge's handle) then tell the facing: where they should stand out and the
-        face is flat, the robot is looking at its back, and the estimate is turned around."""
-        points = self.robot.observe_points(context)
+        """Look at the object and register its shape in the next depth frame; the map takes a good
+        fit.  Its front features (the fridge's handle) then tell the facing: where they should stand
+        out and the face is flat, the robot is looking at its back, and the estimate is turned
+        around.  Returns (Registration or None without a frame, whether it was turned around)."""
+        self.robot.look_at(self._object_centre(name), context)
+        points = self.robot.observe_points(context) if not context.should_stop() else None
         if points is None:
-            return None
+            return None, False
         obj = self.map.world.object(name)
         result = register_box(points, obj, self.map.object_pose(name), viewpoint=self.robot.base_pose()[:2])
-        self.registrations.append((name, result))
         if result.pose is None:
-            return result
+            return result, False
         self.map.place_measured(name, result.pose)
         evidence = front_evidence(points, obj, result.pose)
         if evidence > 0:
@@ -235,8 +234,8 @@ class FetchActions:
             LOG.info("%s: its front features are not where the estimate has its front: turned around", name)
             self.map.turn_around(name)
             self.map.decide_facing(name)
-            result.turned_around = True
-        return result
+            return result, True
+        return result, False
 
     def _register_shape(self, name, spot, context):
         """Register the object's shape to the depth points seen from the stand-off and put the map's
@@ -244,17 +243,14 @@ class FetchActions:
         the spot as the object really stands (odometry drift and map error since then cancel).
         True when the last look registered it."""
         for _ in range(self.options.max_registrations):
-            self.robot.look_at(self._object_centre(name), context)
-            if context.should_stop():
-                return False
-            result = self._register_once(name, context)
+            result, turned_around = self._register_once(name, context)
             if result is None or result.pose is None:
                 LOG.info("approach %s: shape not registered (%s); keeping the estimate", name,
                          "no depth frame" if result is None else result.reason)
                 return False
             LOG.info("approach %s: shape registered, moved %.3f m and %.1f deg (RMS %.1f cm, %d points)", name,
                      result.correction, np.degrees(result.turned), result.residual * 100, result.points)
-            if not result.turned_around and result.correction < self.options.registration_recheck and \
+            if not turned_around and result.correction < self.options.registration_recheck and \
                     abs(result.turned) < self.options.registration_recheck_yaw:
                 return True
             ok, _ = self._move_to_spot(name, spot, self.options.standoff, context)
