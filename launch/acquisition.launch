@@ -16,7 +16,9 @@
   <arg name="padding_factor" default="1.2"/>
   <arg name="method" default="points" doc="points (points in boxes) | boxes (naive box projection)"/>
   <arg name="filter" default="true" doc="false keeps every frame (for comparison)"/>
-  <arg name="rule" default="or"/>
+  <arg name="filter_preset" default="package"
+       doc="package (OR, true angle) | jsk (camera_coords_change_trigger's rule: AND, raw quaternion difference, first frame kept)"/>
+  <arg name="rule" default="" doc="or | and: overrides the preset's (package: or)"/>
   <arg name="record_ground_truth" default="$(arg sim)"/>
   <arg name="record_bag" default="false"/>
   <arg name="bag" default="$(arg save_dir).bag"/>
@@ -58,7 +60,8 @@
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="method" value="$(arg method)"/>
     <param name="filter" value="$(arg filter)"/>
-    <param name="rule" value="$(arg rule)"/>
+    <param name="preset" value="$(arg filter_preset)"/>
+    <param if="$(eval arg('rule') != '')" name="rule" value="$(arg rule)"/>
     <param name="record_ground_truth" value="$(arg record_ground_truth)"/>
   </node>
 

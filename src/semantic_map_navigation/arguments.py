@@ -56,6 +56,15 @@ def non_negative_float(value):
     return number
 
 
+def boolean(value):
+    """A flag: true/false (a YAML or rosparam bool; 'true'/'false' written as text on a command line)."""
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, str) and value.lower() in ("true", "false"):
+        return value.lower() == "true"
+    raise ValueError(f"expected true or false, got '{value}'")
+
+
 def open_fraction(value):
     """A share strictly between 0 and 1 (a validation share that leaves frames on both sides)."""
     number = _number(value, float)

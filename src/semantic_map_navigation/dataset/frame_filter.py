@@ -2,17 +2,23 @@
 
 A frame is kept when the camera is *still* and the view is *new*:
 - still: translational speed < max_speed (0.01 m/s) and rotational speed < max_angular_speed
-  (0.01 rad/s), both, as the paper and JSK's camera_coords_change_trigger.py do;
+  (0.01), both, as the paper and JSK's camera_coords_change_trigger.py do;
 - new: since the last kept frame the camera moved more than min_translation (0.03 m)
   `rule` ("or", the default) / ("and") it turned more than min_rotation (0.03).
 
-JSK's code used AND and measured rotation as the L2 norm of the quaternion component
-difference. The paper describes a rule that keeps any "different pose", i.e. OR. We default to
-OR with a true angle (rad), because the robot often only turns its head: under AND, a head sweep
-from a standing base never yields a new frame. Both the rule and the rotation measure
-("angle" or "quaternion_l2") are options, so JSK's exact behaviour is one setting away.
+Rotation, and rotational speed, are measured by `rotation_metric`:
+- "angle" (the default): the true rotation angle in rad;
+- "quaternion_l2": the L2 norm of the quaternion difference, q and -q taken as the same rotation;
+- "quaternion_l2_signed": the same on the raw 4-vectors, as JSK's node computes it: q and -q (one
+  rotation) differ by 2, so a yaw wrap past +-pi counts as a large turn.
+
+JSK's rule is the preset "jsk": AND, the signed quaternion difference for both the novelty and the
+speed test, and the first frame kept whatever the speed. The paper describes a rule that keeps
+any "different pose", i.e. OR, and the package's own preset ("package") uses OR with a true angle,
+because the robot often only turns its head: under AND a head sweep from a standing base never
+yields a new frame, and a quaternion's sign is a representation detail, not a turn.
 """
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -20,28 +26,50 @@ KEEP = "kept"
 MOVING = "moving"
 DUPLICATE = "duplicate"
 
+RULES = ("or", "and")
+ROTATION_METRICS = ("angle", "quaternion_l2", "quaternion_l2_signed")
+
 
 @dataclass
 class FilterOptions:
     max_speed: float = 0.01  # m/s
-    max_angular_speed: float = 0.01  # rad/s
+    max_angular_speed: float = 0.01  # per second, in rotation_metric's unit
     min_translation: float = 0.03  # m since the last kept frame
-    min_rotation: float = 0.03  # rad (or quaternion L2 units) since the last kept frame
+    min_rotation: float = 0.03  # in rotation_metric's unit, since the last kept frame
     rule: str = "or"  # "or" | "and": how the two novelty thresholds combine
-    rotation_metric: str = "angle"  # "angle" | "quaternion_l2"
+    rotation_metric: str = "angle"
+    keep_first: bool = False  # the first frame is kept even while the camera moves (JSK's first tick)
     enabled: bool = True  # False keeps every frame (for comparisons)
 
     def __post_init__(self):
-        if self.rule not in ("or", "and"):
+        if self.rule not in RULES:
             raise ValueError(f"frame filter rule must be 'or' or 'and', got '{self.rule}'")
-        if self.rotation_metric not in ("angle", "quaternion_l2"):
-            raise ValueError(f"rotation_metric must be 'angle' or 'quaternion_l2', got '{self.rotation_metric}'")
+        if self.rotation_metric not in ROTATION_METRICS:
+            raise ValueError(f"rotation_metric must be one of {', '.join(ROTATION_METRICS)}, "
+                             f"got '{self.rotation_metric}'")
 
     def as_dict(self):
         return asdict(self)
 
 
+# Settings each preset gives; parameters given explicitly override them.
+PRESETS = {
+    "package": {},
+    "jsk": {"rule": "and", "rotation_metric": "quaternion_l2_signed", "keep_first": True},
+}
+
+
+def preset_options(name, **overrides):
+    """FilterOptions of preset `name` ("package" or "jsk"), with `overrides` (those not None) applied."""
+    if name not in PRESETS:
+        raise ValueError(f"frame filter preset must be one of {', '.join(PRESETS)}, got '{name}'")
+    given = {key: value for key, value in overrides.items() if value is not None}
+    return replace(FilterOptions(**PRESETS[name]), **given)
+
+
 def rotation_between(a, b, metric="angle"):
+    if metric == "quaternion_l2_signed":
+        return float(np.linalg.norm(a.orientation - b.orientation))
     if metric == "quaternion_l2":
         qa, qb = a.orientation, b.orientation
         return float(min(np.linalg.norm(qa - qb), np.linalg.norm(qa + qb)))
@@ -55,14 +83,14 @@ class FrameFilter:
 
     def speeds(self, pose, previous_pose, dt):
         translation = np.linalg.norm(pose.position - previous_pose.position) / dt
-        rotation = float((previous_pose.rotation.inv() * pose.rotation).magnitude()) / dt
+        rotation = rotation_between(pose, previous_pose, self.options.rotation_metric) / dt
         return translation, rotation
 
     def decide(self, pose, previous_pose, dt):
         """Keep or drop the frame whose camera is at `pose`, having been at `previous_pose` dt
         seconds before.  Returns KEEP, MOVING or DUPLICATE; a kept frame becomes the reference."""
         options = self.options
-        if not options.enabled:
+        if not options.enabled or (options.keep_first and self.last_kept is None):
             self.last_kept = pose
             return KEEP
         speed, angular_speed = self.speeds(pose, previous_pose, dt)

@@ -23,6 +23,11 @@ def optional(name, default, check=None):
     return checked(name, rospy.get_param(name, default), check)
 
 
+def if_set(name, check=None):
+    """The checked value of ~name, or None when it is not set (a preset then gives the value)."""
+    return checked(name, rospy.get_param(name), check) if rospy.has_param(name) else None
+
+
 def checked(name, value, check):
     if check is None:
         return value
