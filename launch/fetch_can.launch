@@ -12,7 +12,8 @@
   <arg name="proba_threshold" default="0.0"/>
   <arg name="domain" default="$(find semantic_map_navigation)/config/tasks/fetch_can_domain.pddl"/>
   <arg name="problem" default="$(find semantic_map_navigation)/config/tasks/fetch_can_problem.pddl"/>
-  <arg name="task" default="" doc="a JSK EusLisp task file instead of domain + problem"/>
+  <arg name="task" default="" doc="a JSK roseus task script (solve-*.l, as it is) instead of domain + problem"/>
+  <arg name="planner" default="optimal" doc="optimal (Fast Downward A* with LM-cut) | satisficing (lama-first)"/>
   <arg name="graph_cache" default="" doc="JSON of the transition graph; with use_cached_graph it skips planning"/>
   <arg name="use_cached_graph" default="false"/>
   <arg name="graph_dot" default="" doc="write the transition graph as DOT here"/>
@@ -86,6 +87,7 @@
     <param name="domain" value="$(arg domain)"/>
     <param name="problem" value="$(arg problem)"/>
     <param name="task" value="$(arg task)"/>
+    <param name="planner" value="$(arg planner)"/>
     <param name="graph_cache" value="$(arg graph_cache)"/>
     <param name="use_cached_graph" value="$(arg use_cached_graph)"/>
     <param name="graph_dot" value="$(arg graph_dot)"/>

@@ -4,6 +4,7 @@ and one fatal line naming the parameter (never a traceback, never a silent defau
 import os
 import subprocess
 import sys
+import tempfile
 import unittest
 
 import rospy
@@ -47,6 +48,18 @@ class NodeParametersTest(unittest.TestCase):
     def test_localiser_refuses_a_zero_max_size(self):
         self.assert_stops(self.start("object_localiser", "loc_a", f"_world:={WORLD}", "_max_size:=0"),
                           "/loc_a/max_size", "positive integer")
+
+    def test_collector_refuses_an_unknown_frame_filter_preset(self):
+        with tempfile.TemporaryDirectory() as directory:
+            result = self.start("dataset_collector", "col_a", f"_world:={WORLD}", f"_save_dir:={directory}/ds",
+                                "_preset:=ros")
+        self.assert_stops(result, "/col_a", "preset must be one of package, jsk")
+
+    def test_collector_refuses_a_rule_that_is_no_rule(self):
+        with tempfile.TemporaryDirectory() as directory:
+            result = self.start("dataset_collector", "col_b", f"_world:={WORLD}", f"_save_dir:={directory}/ds",
+                                "_preset:=jsk", "_rule:=xor")
+        self.assert_stops(result, "/col_b", "rule must be 'or' or 'and'")
 
 
 if __name__ == "__main__":

@@ -56,12 +56,21 @@ def test_reader_reads_vectors_matrices_comments_and_positions():
 @pytest.mark.parametrize("text, where, words", [
     ("(a (b c)\n", "t.l:1:1", "never closed"),
     ("(a b))", "t.l:1:6", "unbalanced ')'"),
-    ("(a `(b))", "t.l:1:4", "backquote"),
+    ("(a #\\xyz)", "t.l:1:4", "unknown character name"),
     ('(a "open)', "t.l:1:4", "unterminated string"),
 ])
 def test_malformed_syntax_names_file_line_and_column(text, where, words):
     with pytest.raises(EusLispError, match=f"^{re.escape(where)}: .*{re.escape(words)}"):
         read_text(text, "t.l")
+
+
+def test_backquote_and_characters_are_read_and_backquote_is_refused_where_evaluated(tmp_path):
+    form = read_text("(f `(a ,b ,@c) #\\- #\\space)", "t.l")[0]
+    assert form[1] == ["backquote", ["a", ["comma", "b"], ["comma-at", "c"]]] and form[2:] == [ord("-"), ord(" ")]
+    path = tmp_path / "bq.l"
+    path.write_text("(defun later () `(a ,b))\n(setq x `(a))\n")
+    with pytest.raises(EusLispError, match=r"bq.l:2:9: unknown function 'backquote'"):
+        Interpreter().load_file(path)
 
 
 def test_unknown_function_is_reported_where_it_is_called(tmp_path):

@@ -7,8 +7,11 @@ import pytest
 
 from semantic_map_navigation.tasks.executor import Hooks, TaskExecutor
 from semantic_map_navigation.tasks.graph import TransitionGraph, build_graph
-from semantic_map_navigation.tasks.pddl import (PddlError, apply_action, holds, load_euslisp_task, load_pddl)
+from semantic_map_navigation.tasks.pddl_model import PddlError
+from semantic_map_navigation.tasks.pddl_reader import load_pddl
 from semantic_map_navigation.tasks.planner import Planner
+from semantic_map_navigation.tasks.roseus_task import load_roseus_task
+from semantic_map_navigation.tasks.up_task import UpTask
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAIN = ROOT / "config" / "tasks" / "fetch_can_domain.pddl"
@@ -41,16 +44,19 @@ def test_failed_nodes_default_to_actions_with_failure_siblings(problem):
 
 
 def test_effects_with_forall_and_when(problem):
+    task = UpTask(problem)
     state = problem.init | {("found", FRIDGE), ("at", "table-front-spot")}
-    after = apply_action(problem, state, "approach-to", (FRIDGE, "fridge-front-spot"))
+    after = task.apply(state, "approach-to", (FRIDGE, "fridge-front-spot"))
     assert ("at", "fridge-front-spot") in after and ("at", "table-front-spot") not in after
-    failed = apply_action(problem, state, "approach-to_f", (FRIDGE, "fridge-front-spot"))
+    failed = task.apply(state, "approach-to_f", (FRIDGE, "fridge-front-spot"))
     assert ("found", FRIDGE) not in failed and not any(atom[0] == "at" for atom in failed)
-    assert holds(("not", ("=", "?a", "?b")), state, problem, {"?a": "x", "?b": "y"})
+    # the precondition is checked: no approach to where the robot already is
+    assert task.apply(after, "approach-to", (FRIDGE, "fridge-front-spot")) is None
+    assert not task.applicable(after, "approach-to", (FRIDGE, "fridge-front-spot"))
 
 
 def test_euslisp_task_file_reads_as_the_pddl_files(problem):
-    eus = load_euslisp_task(ROOT / "test" / "euslisp" / "fetch-can-task.l")
+    eus = load_roseus_task(ROOT / "test" / "euslisp" / "fetch-can-task.l")
     assert (eus.init, eus.goal, eus.objects) == (problem.init, problem.goal, problem.objects)
     assert eus.domain.actions == problem.domain.actions
     assert eus.failed_nodes == problem.failed_nodes  # from *failed-nodes*

@@ -181,11 +181,15 @@ class Interpreter:
         previous, self.current_file = self.current_file, path
         try:
             result = NIL
-            for form in read_file(path):
+            for form in self.read_forms(path):
                 result = self.eval(form, self.globals)
             return result
         finally:
             self.current_file = previous
+
+    def read_forms(self, path):
+        """The top-level forms of the file at `path` (a reader for another dialect overrides this)."""
+        return read_file(path)
 
     # ------------------------------------------------------------------ evaluation
     def eval(self, form, env):

@@ -27,6 +27,7 @@ class Symbol(str):
     """A symbol; keywords keep their leading colon (`:name`)."""
 
     position = None
+    package = None  # 'ros' for ros::get-param
 
     @property
     def is_keyword(self):
@@ -119,8 +120,13 @@ class _Reader:
             return self._wrap(start, [symbol("quote", start), self.read()])
         if char == '"':
             return self.read_string(start)
-        if char == "`" or char == ",":
-            self.fail(start, f"'{char}' (backquote syntax) is outside the subset this reader handles")
+        if char == "`":
+            self.advance()
+            return self._wrap(start, [symbol("backquote", start), self.read()])
+        if char == ",":
+            spliced = self.peek(1) == "@"
+            self.advance(2 if spliced else 1)
+            return self._wrap(start, [symbol("comma-at" if spliced else "comma", start), self.read()])
         if char == "#":
             return self.read_dispatch(start)
         return self.read_atom(start)
@@ -168,6 +174,17 @@ class _Reader:
 
     def read_dispatch(self, start):
         following = self.peek(1)
+        if following == "\\":  # #\a: a character, kept as its code as EusLisp does
+            self.advance(2)
+            begin = self.index
+            self.advance()
+            while self.index < len(self.text) and self.peek() not in _DELIMITERS:
+                self.advance()
+            name = self.text[begin:self.index]
+            named = {"space": " ", "newline": "\n", "tab": "\t", "return": "\r"}
+            if len(name) != 1 and name.lower() not in named:
+                self.fail(start, f"unknown character name '#\\{name}'")
+            return ord(name if len(name) == 1 else named[name.lower()])
         if following == "'":
             self.advance(2)
             return self._wrap(start, [symbol("function", start), self.read()])
@@ -198,7 +215,10 @@ class _Reader:
         if "|" in token:
             self.fail(start, f"'|' in symbol '{token}' is outside the subset this reader handles")
         if "::" in token or (":" in token[1:] and not token.startswith(":")):
-            return symbol(token.split(":")[-1], start)  # package prefixes (unix::getenv) are dropped
+            # package prefixes (unix::getenv) are dropped from the name and kept beside it
+            out = symbol(token.split(":")[-1], start)
+            out.package = token.split(":")[0].lower()
+            return out
         return symbol(token, start)
 
 

@@ -12,7 +12,7 @@ from ..sim.simulator import SimConfig, Simulator
 from .executor import TaskExecutor
 from .fetch_actions import FetchActions
 from .graph import build_graph
-from .pddl import load_pddl
+from .pddl_reader import load_pddl
 from .planner import Planner
 from .sim_robot import SimRobot
 

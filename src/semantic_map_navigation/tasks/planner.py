@@ -1,79 +1,107 @@
-"""Planning through unified-planning with Fast Downward (the planner JSK's pddl_planner also ran).
+"""Planning through unified-planning with Fast Downward (the planner family JSK's pddl_planner ran).
 
-unified-planning parses the PDDL text this package writes, so a domain it rejects is reported as
-such; Fast Downward ships as a binary in the up-fast-downward wheel, so nothing is built here.
+Two configurations: "optimal" (Fast Downward's A* with LM-cut, or with the blind heuristic where
+the task has conditional effects: shortest plans, the same from a state every time; JSK's published
+graphs are what JSK's failure rule gives on such plans) and
+"satisficing" (lama-first: faster on large tasks, plans that may be longer).  Fast Downward ships
+as a binary in the up-fast-downward wheel, so nothing is built here.
 """
+import contextlib
 import logging
 import os
+import tempfile
+import threading
 
-from .pddl import PddlError, apply_action, applicable, domain_text, holds, problem_text
+from .pddl_model import PddlError
+from .up_task import UpTask, environment
 
 LOG = logging.getLogger(__name__)
+
+ENGINES = {"optimal": "fast-downward-opt", "satisficing": "fast-downward"}
+DEFAULT_PLANNER = "optimal"
+_WORKING_DIRECTORY = threading.Lock()
 
 
 class PlanningFailed(RuntimeError):
     """No plan: the goal is unreachable from the state (or the planner failed)."""
 
 
-def _environment():
-    from unified_planning.shortcuts import get_environment
-    environment = get_environment()
-    environment.credits_stream = None  # the engines' banners would end up in every log
-    return environment
+def planner_kind(value):
+    """The --planner / ~planner value: optimal or satisficing; ValueError names the choices."""
+    if value not in ENGINES:
+        raise ValueError(f"expected one of {', '.join(ENGINES)}, got '{value}'")
+    return value
 
 
-def _oneshot_engine(name):
-    """The engine, with Fast Downward's intermediate task file kept in the call's own temporary
-    directory: by default its translator writes output.sas to the working directory, where two
-    planners running at once (two nodes, a parallel benchmark) read each other's task."""
-    from unified_planning.shortcuts import OneshotPlanner
-    engine = OneshotPlanner(name=name)
-    base_cmd = getattr(engine, "_base_cmd", None)
-    if base_cmd is not None:
-        def private_sas_file(plan_filename):
-            return base_cmd(plan_filename) + ["--sas-file", os.path.join(os.path.dirname(plan_filename), "output.sas")]
-        engine._base_cmd = private_sas_file
-    return engine
+@contextlib.contextmanager
+def _private_working_directory():
+    """Fast Downward's translator writes output.sas into the working directory, where two planners
+    running at once (two nodes, a parallel benchmark started in one folder) would read each other's
+    task: each call runs in a fresh directory of its own."""
+    with _WORKING_DIRECTORY, tempfile.TemporaryDirectory(prefix="planner-") as directory:
+        previous = os.getcwd()
+        os.chdir(directory)
+        try:
+            yield
+        finally:
+            os.chdir(previous)
 
 
 class Planner:
-    def __init__(self, engine="fast-downward", timeout=30.0):
-        self.engine, self.timeout = engine, timeout
+    def __init__(self, kind=DEFAULT_PLANNER, timeout=30.0):
+        self.kind, self.timeout = planner_kind(kind), timeout
         self.calls = 0
+        self._tasks = {}
+
+    def task(self, problem):
+        """The problem's UP form and simulator, built once per problem."""
+        key = id(problem)
+        if key not in self._tasks:
+            self._tasks[key] = (problem, UpTask(problem))
+        return self._tasks[key][1]
+
+    def _engine(self, up_problem):
+        """The engine's name and parameters.  Fast Downward's optimal engine (LM-cut) takes no
+        conditional or universal effects; where the task has them, A* with the blind heuristic,
+        also optimal, searches instead."""
+        name = ENGINES[self.kind]
+        if self.kind == "optimal" and not environment().factory.engine(name).supports(up_problem.kind):
+            return ENGINES["satisficing"], {"fast_downward_search_config": "astar(blind())"}
+        return name, {}
 
     def plan(self, problem, state=None):
         """[(action, (args...))] from `state` (default: the problem's init) to its goal."""
         from unified_planning.engines import PlanGenerationResultStatus
-        from unified_planning.io import PDDLReader
+        from unified_planning.shortcuts import OneshotPlanner
 
+        task = self.task(problem)
         state = problem.init if state is None else frozenset(state)
-        if holds(problem.goal, state, problem):
+        if task.goal_holds(state):
             return []
-        environment = _environment()
-        try:
-            up_problem = PDDLReader(environment).parse_problem_string(domain_text(problem.domain),
-                                                                      problem_text(problem, state))
-        except Exception as error:  # the parser raises its own exception types
-            raise PddlError(f"{problem.domain.source}: unified-planning cannot parse the domain: {error}") from error
-        if any(environment.simplifier.simplify(goal).is_false() for goal in up_problem.goals):
+        up_problem = task.up_problem(state)
+        if any(environment().simplifier.simplify(goal).is_false() for goal in up_problem.goals):
             raise PlanningFailed(f"{problem.source}: unsolvable: the goal simplifies to false")
         self.calls += 1
-        with _oneshot_engine(self.engine) as engine:
+        name, params = self._engine(up_problem)
+        with _private_working_directory(), OneshotPlanner(name=name, params=params) as engine:
             result = engine.solve(up_problem, timeout=self.timeout)
         solved = (PlanGenerationResultStatus.SOLVED_SATISFICING, PlanGenerationResultStatus.SOLVED_OPTIMALLY)
         if result.status not in solved or result.plan is None:
             raise PlanningFailed(f"{problem.source}: no plan to the goal ({result.status.name.lower()})")
         plan = [(step.action.name, tuple(str(p) for p in step.actual_parameters)) for step in result.plan.actions]
-        self._check(problem, state, plan)
+        self._check(task, problem, state, plan)
         return plan
 
     @staticmethod
-    def _check(problem, state, plan):
-        """The planner and this package's own effect semantics must agree, or the graph would lie."""
+    def _check(task, problem, state, plan):
+        """Each step applies and the last state is a goal, in the simulator the graph is built with."""
         for name, args in plan:
-            if not applicable(problem, state, name, args):
-                raise PlanningFailed(f"plan step ({name} {' '.join(args)}) is not applicable by this "
-                                     "package's semantics; the domain uses something they read differently")
-            state = apply_action(problem, state, name, args)
-        if not holds(problem.goal, state, problem):
-            raise PlanningFailed("the plan does not reach the goal by this package's semantics")
+            after = task.apply(state, name, args)
+            if after is None:
+                raise PlanningFailed(f"{problem.source}: plan step ({name} {' '.join(args)}) is not applicable")
+            state = after
+        if not task.goal_holds(state):
+            raise PlanningFailed(f"{problem.source}: the plan does not reach the goal")
+
+
+__all__ = ["DEFAULT_PLANNER", "ENGINES", "PddlError", "Planner", "PlanningFailed", "planner_kind"]
