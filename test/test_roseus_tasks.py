@@ -154,3 +154,13 @@ def test_jsks_loop_stops_early_with_several_failed_nodes():
     assert {n.state for n in jsk.nodes} < {n.state for n in complete.nodes}
     with pytest.raises(ValueError, match="expected one of complete, jsk"):
         build_graph(problem, Planner(), rounds="some")
+
+
+def test_a_list_left_open_at_the_end_is_closed_there_as_eusLisp_does(tmp_path):
+    script = tmp_path / "task.l"
+    text = TIDY_CUP.read_text()
+    script.write_text(text[:text.rindex("(ros::exit))")] + "(ros::exit)\n")  # the last (when ... never closed
+    (tmp_path / "tidy-cup-helpers.l").write_text((TASKS / "tidy-cup-helpers.l").read_text())
+    problem, lines = read(script)
+    assert problem.name == "tidy_cup"
+    assert any("the list opened here is never closed; EusLisp closes it" in line for line in lines)

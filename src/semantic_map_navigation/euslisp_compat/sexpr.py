@@ -56,9 +56,10 @@ _DELIMITERS = set("()'\";` \t\r\n")
 
 
 class _Reader:
-    def __init__(self, text, source):
+    def __init__(self, text, source, on_unclosed=None):
         self.text, self.source = text, source
         self.index, self.line, self.column = 0, 1, 1
+        self.on_unclosed = on_unclosed
 
     def position(self):
         return Position(self.source, self.line, self.column)
@@ -142,7 +143,10 @@ class _Reader:
         while True:
             self.skip_blanks()
             if self.index >= len(self.text):
-                self.fail(start, "unbalanced '(': the list opened here is never closed")
+                if self.on_unclosed is None:
+                    self.fail(start, "unbalanced '(': the list opened here is never closed")
+                self.on_unclosed(start)  # EusLisp's own reader closes it at the end of the file
+                return self._wrap(start, items)
             if self.peek() == ")":
                 self.advance()
                 return self._wrap(start, items)
@@ -222,9 +226,10 @@ class _Reader:
         return symbol(token, start)
 
 
-def read_text(text, source="<string>"):
-    """Every top-level form of `text`."""
-    return _Reader(text, source).read_all()
+def read_text(text, source="<string>", on_unclosed=None):
+    """Every top-level form of `text`.  A list still open at the end is an error, or, with
+    `on_unclosed` (called with where it opened), closed there as EusLisp's reader does."""
+    return _Reader(text, source, on_unclosed).read_all()
 
 
 def read_file(path):

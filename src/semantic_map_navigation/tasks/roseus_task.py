@@ -145,7 +145,9 @@ class RoseusTaskReader(Interpreter):
             first, _, rest = text.partition("\n")
             self.skip(f"the '{first.strip()}' line", "it names roseus as the interpreter")
             text = "\n" + rest  # the lines keep their numbers
-        return read_text(text, path)
+        return read_text(text, path, on_unclosed=lambda where: self.report(
+            f"{where}: the list opened here is never closed; EusLisp closes it at the end of the file, and so "
+            "does this reader"))
 
     def eval(self, form, env):
         head = form[0] if isinstance(form, list) and form and isinstance(form[0], Symbol) else None
