@@ -27,7 +27,7 @@
       (dotimes (col 3) (smn-print-integer (* 1e9 (aref rot row col))))
       (smn-print-integer (* 1000 (elt pos row))))))
 
-(defun smn-print-properties (obj &optional (keys (list :semantic-class :spot-object :smn-parent :smn-movable))
+(defun smn-print-properties (obj &optional (keys (list :semantic-class :spot-object :smn-parent :smn-movable :smn-name))
                                            (record "property"))
   (dolist (key keys)
     (when (send obj :get key)
@@ -68,9 +68,8 @@
        (scene-function (read-from-string (unix:getenv "SMN_SCENE_FUNCTION")))
        (objects-path (unix:getenv "SMN_OBJECTS_PATH"))
        scene)
-  (setq *load-path* (append (list (directory-namestring (pathname scene-file)))
-                            (if objects-path (smn-split-path objects-path))
-                            *load-path*))
+  ;; SMN_OBJECTS_PATH is the whole search path (scene_dump.scene_search_path), the scene's folder first
+  (setq *load-path* (append (if objects-path (smn-split-path objects-path)) *load-path*))
   (load scene-file)
   (setq scene (funcall scene-function))
   (unless (derivedp scene scene-model)

@@ -63,6 +63,7 @@ class WorldObject:
     parts: List[Part] = field(default_factory=list)
     movable: bool = False
     parent: Optional[str] = None
+    eus_name: Optional[str] = None  # the name in the EusLisp scene it came from, where that was not unique
 
     @property
     def dimensions(self):
@@ -259,7 +260,7 @@ def _read_part(reader, data, where):
 def _read_object(reader, data, where, classes):
     if isinstance(data, dict) and isinstance(data.get("name"), str) and data["name"]:
         where = f"object '{data['name']}'"
-    reader.check_keys(data, where, ["name", "class", "pose", "box"], ["parts", "movable", "parent"])
+    reader.check_keys(data, where, ["name", "class", "pose", "box"], ["parts", "movable", "parent", "eus_name"])
     name = reader.name(data["name"], f"{where}.name")
     class_name = data["class"]
     if class_name is not None and class_name not in classes:
@@ -286,8 +287,11 @@ def _read_object(reader, data, where, classes):
     parent = data.get("parent")
     if parent is not None:
         parent = reader.name(parent, f"{where}.parent")
+    eus_name = data.get("eus_name")
+    if eus_name is not None:
+        eus_name = reader.name(eus_name, f"{where}.eus_name")
     return WorldObject(name, class_name, reader.pose(data["pose"], f"{where}.pose"), box_min, box_max,
-                       parts, movable, parent)
+                       parts, movable, parent, eus_name)
 
 
 def world_from_dict(data, source="<memory>"):
@@ -381,6 +385,8 @@ def _world_to_dict(world):
         entry = {"name": obj.name, "class": obj.class_name, "movable": obj.movable}
         if obj.parent is not None:
             entry["parent"] = obj.parent
+        if obj.eus_name is not None:
+            entry["eus_name"] = obj.eus_name
         entry["pose"] = _pose_to_dict(obj.pose)
         entry["box"] = {"min": _floats(obj.box_min), "max": _floats(obj.box_max)}
         entry["parts"] = [_part_to_dict(part) for part in obj.parts]

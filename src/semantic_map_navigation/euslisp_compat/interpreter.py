@@ -9,6 +9,7 @@ import os
 import numpy as np
 
 from . import coords as geo
+from .colours import DEFAULT_COLOUR, named_colour
 from .sexpr import NIL, T, EusLispError, SList, Symbol, read_file, symbol
 
 
@@ -132,6 +133,8 @@ class Interpreter:
         self.provided = set()
         self.current_file = None
         self.special_forms = _special_forms()
+        self.warnings = []
+        self.calling = None  # the form of the message being sent (where a built-in method was called)
         self.functions = _builtin_functions(self)
         for name, value in {"t": T, "nil": NIL, "pi": math.pi, "pi/2": math.pi / 2, "2pi": 2 * math.pi}.items():
             self.globals.bindings[name] = value
@@ -165,8 +168,7 @@ class Interpreter:
         candidates = [name] if os.path.isabs(name) else []
         if not os.path.isabs(name):
             bases = ([os.path.dirname(self.current_file)] if self.current_file else []) + self.search_path
-            for base in bases:
-                candidates += [os.path.join(base, name), os.path.join(base, os.path.basename(name))]
+            candidates += [os.path.join(base, name) for base in dict.fromkeys(bases)]
         for candidate in candidates:
             for path in (candidate, candidate + ".l"):
                 if os.path.isfile(path):
@@ -270,7 +272,12 @@ class Interpreter:
         return result
 
     # ------------------------------------------------------------------ messages
+    def warn(self, where, message):
+        """A problem the reader works around: kept in `warnings`, one line each, for the caller to show."""
+        self.warnings.append(f"{getattr(where, 'position', where)}: {message}")
+
     def send(self, obj, selector, args, form, start_class=None):
+        self.calling = form
         if not (isinstance(selector, Symbol) and selector.is_keyword):
             raise EusLispError(f"{form.position}: send needs a keyword selector, got {selector!r}")
         cls = start_class or self.class_of(obj)
@@ -602,6 +609,7 @@ def _define_geometry_classes(interp):
     interp.define_class("cascaded-link", "cascaded-coords", factory=lambda: geo.CascadedLink())
     interp.define_class("scene-model", "cascaded-coords", factory=lambda: geo.SceneModel("scene", []))
     interp.define_class("face", "object", factory=lambda: _Face())
+    interp.define_class("hole", "face")
     interp.define_class("joint", "object", factory=lambda: geo.Joint({}))
     for name in ("rotational-joint", "linear-joint", "wheel-joint", "omniwheel-joint", "sphere-joint"):
         interp.define_class(name, "joint")
@@ -668,9 +676,25 @@ def _define_geometry_classes(interp):
 
     @method("body", ":set-color")
     def _set_color(obj, args):
-        obj.color = np.asarray(args[0], dtype=float)
+        colour = args[0] if args else NIL
+        if isinstance(colour, Symbol) and colour.is_keyword:
+            named = named_colour(colour)
+            if named is None:
+                interp.warn(interp.calling, f"no colour named {colour} (X11 names); EusLisp's default grey is used")
+            colour = DEFAULT_COLOUR.copy() if named is None else named
+        elif not truthy(colour):  # :set-color (list): EusLisp's default
+            colour = DEFAULT_COLOUR.copy()
+        obj.color = np.asarray(colour, dtype=float).reshape(-1)[:3]
         obj.properties[symbol(":face-color")] = obj.color
         return obj
+
+    @method("body", ":faces")
+    def _faces(obj, args):
+        return list(getattr(obj, "faces", []))
+
+    @method("body", ":paste-texture-to-face")
+    def _paste_texture(obj, args):
+        return obj  # appearance only: the texture image is not read
 
     @method("body", ":vertices")
     def _vertices(obj, args):
@@ -680,9 +704,16 @@ def _define_geometry_classes(interp):
     def _face_init(obj, args):
         _, keywords = split_keywords(args, "face :init")
         vertices = [np.asarray(v, dtype=float) for v in _listify(keywords.get(":vertices"))]
-        if len(vertices) < 3 or any(v.shape != (3,) for v in vertices):
-            raise ValueError("face :init :vertices needs at least three 3-vectors")
-        obj.vertices = np.array(vertices)
+        if not vertices or any(v.shape != (3,) for v in vertices):
+            raise ValueError("face :init :vertices needs a list of 3-vectors")
+        holes = _listify(keywords.get(":holes"))
+        if not all(isinstance(h, _Face) for h in holes):
+            raise ValueError("face :init :holes needs a list of holes")
+        if len(vertices) < 3:
+            # JSK's converted meshes have some; irteusgl keeps the vertex in its body, and so does this reader
+            interp.warn(interp.calling, f"a face of {len(vertices)} vertex{'es' if len(vertices) > 1 else ''} "
+                                        "is no polygon: skipped, its vertices kept in the body")
+        obj.vertices, obj.holes, obj.degenerate = np.array(vertices), holes, len(vertices) < 3
         return obj
 
     @method("faceset", ":init")
@@ -691,7 +722,9 @@ def _define_geometry_classes(interp):
         faces = _listify(keywords.get(":faces"))
         if not faces or not all(isinstance(f, _Face) for f in faces):
             raise ValueError("faceset :init :faces needs a list of faces")
+        # a hole lies inside its face, so the body's extent is that of the faces' outlines
         obj.vertices = np.vstack([f.vertices for f in faces])
+        obj.faces = [f for f in faces if not f.degenerate]
         return obj
 
     @method("bodyset-link", ":init")
@@ -779,6 +812,13 @@ def _define_geometry_classes(interp):
         return make_body(geo.cylinder_vertices(float(positional[0]), float(positional[1]),
                                                int(keywords.get(":segments", 12))))
 
+    def transparent(args):
+        if not args or not isinstance(args[0], geo.Body):
+            raise ValueError("transparent takes a body and an opacity")
+        args[0].properties[symbol(":transparency")] = float(args[1]) if len(args) > 1 else 1.0
+        return args[0]  # appearance only: a world part has a colour, not an opacity
+
+    interp.functions[symbol("transparent")] = transparent
     interp.functions[symbol("make-coords")] = make_coords(geo.PlainCoords)
     interp.functions[symbol("make-cascoords")] = make_coords(geo.Coords)
     interp.functions[symbol("make-cube")] = make_cube
@@ -797,3 +837,4 @@ class _Plain:
 class _Face:
     def __init__(self):
         self.vertices = np.zeros((0, 3))
+        self.holes, self.degenerate = [], False

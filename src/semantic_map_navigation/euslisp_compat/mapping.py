@@ -5,7 +5,8 @@
     - {contains: refrigerator, class: refrigerator}
     - {regex: '^room73b2-door-(left|right)$', class: door, movable: false}
     spots: {bin-spot: mini-trash-bin}     # optional: the object a spot belongs to
-    world: {name: ..., frame_id: map, bounds: {min: [x, y], max: [x, y]}, robot_start: {...}}
+    world: {name: ..., frame_id: map, bounds: {min: [x, y], max: [x, y]},
+            robot_start: init-spot}        # a spot's pose, or {position: [x, y, z], yaw: rad}
 """
 import re
 from dataclasses import dataclass, field
@@ -89,6 +90,10 @@ def mapping_from_dict(data, source="<memory>"):
     extra = sorted(set(world) - {"name", "frame_id", "bounds", "robot_start"})
     if extra:
         fail(f"world.{extra[0]}", "unknown field (known: name, frame_id, bounds, robot_start)")
+    start = world.get("robot_start")
+    if start is not None and not (isinstance(start, str) and start) and \
+            not (isinstance(start, dict) and "position" in start):
+        fail("world.robot_start", "must name a spot of the scene (init-spot) or give {position: [x, y, z], yaw: ...}")
     return Mapping(list(classes), rules, dict(spots), dict(world), source)
 
 

@@ -16,7 +16,7 @@ from .interpreter import Interpreter, truthy
 from .sexpr import EusLispError, NIL, symbol
 
 DUMP_SCRIPT = Path(__file__).resolve().parents[3] / "euslisp_compat" / "dump_scene.l"
-PROPERTY_KEYS = (":semantic-class", ":spot-object", ":smn-parent", ":smn-movable")
+PROPERTY_KEYS = (":semantic-class", ":spot-object", ":smn-parent", ":smn-movable", ":smn-name")
 SCENE_PROPERTY_KEYS = (":smn-world",)
 
 
@@ -57,12 +57,21 @@ class SceneDump:
     objects: List[DumpedObject]
     spots: List[DumpedSpot]
     scene_properties: Dict[str, str] = field(default_factory=dict)
+    warnings: List[str] = field(default_factory=list)  # what the reader worked around, a line each
 
 
 def default_scene_function(scene_file):
     """JSK's convention: room73b2-scene.l defines (room73b2)."""
     stem = Path(scene_file).stem
     return stem[: -len("-scene")] if stem.endswith("-scene") else stem
+
+
+def scene_search_path(scene_file, objects_path=()):
+    """Where both readers look for the files a scene loads, in this order: the scene's own folder,
+    its parent (JSK's scenes live in models/ and load "models/...-object.l"), then each
+    --objects-path directory.  A name is tried relative to each, as given and with `.l`."""
+    folder = Path(scene_file).resolve().parent
+    return list(dict.fromkeys([str(folder), str(folder.parent)] + [str(Path(p).resolve()) for p in objects_path]))
 
 
 def irteusgl_available():
@@ -73,7 +82,7 @@ def irteusgl_available():
 
 def dump_with_python(scene_file, scene_function=None, objects_path=()):
     scene_function = scene_function or default_scene_function(scene_file)
-    interp = Interpreter(search_path=objects_path)
+    interp = Interpreter(search_path=scene_search_path(scene_file, objects_path))
     interp.load_file(scene_file)
     function = interp.functions.get(symbol(scene_function))
     if function is None:
@@ -98,7 +107,7 @@ def dump_with_python(scene_file, scene_function=None, objects_path=()):
         objects.append(DumpedObject(_name(item), item.world().copy(), parts, properties))
     scene_properties = {key.lstrip(":"): str(value) for key, value in scene.properties.items()
                         if key in SCENE_PROPERTY_KEYS and truthy(value)}
-    return SceneDump(str(scene_file), objects, spots, scene_properties)
+    return SceneDump(str(scene_file), objects, spots, scene_properties, list(interp.warnings))
 
 
 def _name(item, default="nil"):
@@ -117,10 +126,12 @@ def dump_with_irteusgl(scene_file, scene_function=None, objects_path=(), timeout
         raise EusLispError("irteusgl is not installed (Debian package jskeus); use the Python back-end")
     scene_function = scene_function or default_scene_function(scene_file)
     env = dict(os.environ, SMN_SCENE_FILE=str(Path(scene_file).resolve()), SMN_SCENE_FUNCTION=scene_function,
-               SMN_OBJECTS_PATH=":".join(str(Path(p).resolve()) for p in objects_path))
+               SMN_OBJECTS_PATH=":".join(scene_search_path(scene_file, objects_path)))
     try:
         # stdin is closed so that an error drops irteusgl's REPL at once instead of waiting for input
+        # run in the scene's folder: EusLisp's load tries the working directory before *load-path*
         result = subprocess.run(["irteusgl", str(DUMP_SCRIPT)], env=env, stdin=subprocess.DEVNULL,
+                                cwd=str(Path(scene_file).resolve().parent),
                                 capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired as error:
         raise EusLispError(f"{scene_file}: irteusgl did not finish within {timeout:.0f} s") from error

@@ -19,14 +19,78 @@ def _pose(transform_mm):
     return pose
 
 
-def _spot_object(spot, objects, mapping):
+FLOOR_HEIGHT = 0.05  # m: an object no taller than this, lying on the ground, is floor
+
+
+MIN_THICKNESS = 0.001  # m: a flat body (one face, a poster) is given this much, so that it is a box
+
+
+def _solid_box(box_min, box_max, where, warnings):
+    flat = box_max - box_min < MIN_THICKNESS
+    if np.any(flat):
+        centre = (box_min + box_max) / 2.0
+        box_min = np.where(flat, centre - MIN_THICKNESS / 2.0, box_min)
+        box_max = np.where(flat, centre + MIN_THICKNESS / 2.0, box_max)
+        axes = ", ".join(axis for axis, is_flat in zip("xyz", flat) if is_flat)
+        warnings.append(f"{where}: flat along {axes}; given {MIN_THICKNESS * 1000:.0f} mm so that it is a box")
+    return box_min, box_max
+
+
+def unique_names(dump):
+    """World names for the dumped objects, in scene order: a name EusLisp gives several objects
+    (the same object file loaded twice) becomes NAME-1, NAME-2, ... for each of them; a name the
+    package wrote itself (:smn-name) is kept."""
+    names = [item.properties.get("smn-name") or item.name for item in dump.objects]
+    repeated = {name for name in names if names.count(name) > 1}
+    taken, counters, out = set(names) - repeated, {}, []
+    for name in names:
+        if name not in repeated:
+            out.append(name)
+            continue
+        while True:
+            counters[name] = counters.get(name, 0) + 1
+            candidate = f"{name}-{counters[name]}"
+            if candidate not in taken:
+                break
+        taken.add(candidate)
+        out.append(candidate)
+    return out
+
+
+def _owner_named(name, objects, eus_names, where):
+    if name in objects:
+        return name
+    matches = [world_name for world_name, eus_name in eus_names.items() if eus_name == name]
+    if len(matches) == 1:
+        return matches[0]
+    if matches:
+        raise WorldError(f"{where}: '{name}' names {len(matches)} objects of the scene; name one of "
+                         f"{', '.join(matches)}")
+    raise WorldError(f"{where}: '{name}', which the scene lacks")
+
+
+def _floor_under(position, objects):
+    """The flat object on the ground whose footprint holds `position`, or None."""
+    for obj_name, (obj, pose) in objects.items():
+        local = pose.inverse().transform_points(position[None])[0]
+        low, high = obj.box_min * 1e-3, obj.box_max * 1e-3
+        flat = high[2] - low[2] <= FLOOR_HEIGHT and pose.position[2] + high[2] <= FLOOR_HEIGHT
+        if flat and np.all(local[:2] >= low[:2]) and np.all(local[:2] <= high[:2]):
+            return obj_name
+    return None
+
+
+def _spot_object(spot, objects, eus_names, mapping, warnings):
     name = spot.properties.get("spot-object") or mapping.spots.get(spot.name)
     if name is not None:
-        if name not in objects:
-            raise WorldError(f"{mapping.source}: spot '{spot.name}' belongs to '{name}', which the scene lacks")
-        return name
-    # A spot with no owner goes to the object it is nearest to on the floor (JSK's spots face theirs).
+        return _owner_named(name, objects, eus_names, f"{mapping.source}: spot '{spot.name}' belongs to")
     position = spot.transform[:3, 3] * 1e-3
+    floor = _floor_under(position, objects)
+    if floor is not None:
+        warnings.append(f"{mapping.source}: spot '{spot.name}' has no owner (mapping spots:); it stays on the "
+                        f"floor, '{floor}'")
+        return floor
+    # no floor object: the object it is nearest to on the floor (JSK's spots face theirs)
     best, best_distance = None, np.inf
     for obj_name, (obj, pose) in objects.items():
         local = pose.inverse().transform_points(position[None])[0]
@@ -36,6 +100,8 @@ def _spot_object(spot, objects, mapping):
             best, best_distance = obj_name, distance
     if best is None:
         raise WorldError(f"{mapping.source}: spot '{spot.name}' has no object to belong to")
+    warnings.append(f"{mapping.source}: spot '{spot.name}' has no owner (mapping spots:); it goes with the "
+                    f"nearest object, '{best}'")
     return best
 
 
@@ -44,14 +110,11 @@ def dump_to_world(dump, mapping, name=None):
     if "smn-world" in dump.scene_properties:
         settings = {**json.loads(dump.scene_properties["smn-world"]), **settings}
     classes = settings.get("classes", mapping.classes)
-    objects, world_poses = [], {}
-    seen = set()
-    for item in dump.objects:
-        if item.name in seen:
-            raise WorldError(f"{dump.source}: two objects are named '{item.name}'")
-        seen.add(item.name)
+    objects, world_poses, eus_names = [], {}, {}
+    for item, world_name in zip(dump.objects, unique_names(dump)):
         if not item.parts:
             raise WorldError(f"{dump.source}: object '{item.name}' has no bodies, so no box")
+        eus_names[world_name] = item.name
         class_name, movable = mapping.classify(item.name)
         if "semantic-class" in item.properties:
             class_name = None if item.properties["semantic-class"] == NO_CLASS else item.properties["semantic-class"]
@@ -60,8 +123,10 @@ def dump_to_world(dump, mapping, name=None):
         if "smn-movable" in item.properties:
             movable = item.properties["smn-movable"] == "true"
         pose = _pose(item.transform)
-        world_poses[item.name] = (item, pose)
-        parts = [Part(part.name, part.box_min * 1e-3, part.box_max * 1e-3) for part in item.parts]
+        world_poses[world_name] = (item, pose)
+        parts = [Part(part.name, *_solid_box(part.box_min * 1e-3, part.box_max * 1e-3,
+                                             f"{dump.source}: object '{world_name}' part '{part.name}'", dump.warnings))
+                 for part in item.parts]
         for part, dumped in zip(parts, item.parts):
             if dumped.color is not None:
                 part.color = np.clip(dumped.color, 0.0, 1.0)
@@ -69,18 +134,18 @@ def dump_to_world(dump, mapping, name=None):
         for i, part in enumerate(parts):
             if names.count(part.name) > 1:
                 part.name = f"{part.name}-{i}"
-        objects.append(WorldObject(item.name, class_name, pose, item.box_min * 1e-3, item.box_max * 1e-3,
-                                   parts, movable))
+        box_min, box_max = np.min([p.box_min for p in parts], axis=0), np.max([p.box_max for p in parts], axis=0)
+        objects.append(WorldObject(world_name, class_name, pose, box_min, box_max,
+                                   parts, movable, eus_name=item.name if item.name != world_name else None))
     for obj in objects:
         parent = world_poses[obj.name][0].properties.get("smn-parent")
         if parent is not None:
-            if parent not in world_poses:
-                raise WorldError(f"{dump.source}: object '{obj.name}' has parent '{parent}', which the scene lacks")
+            parent = _owner_named(parent, world_poses, eus_names, f"{dump.source}: object '{obj.name}' has parent")
             obj.parent = parent
             obj.pose = world_poses[parent][1].inverse().compose(world_poses[obj.name][1])
     spots = []
     for spot in dump.spots:
-        owner = _spot_object(spot, world_poses, mapping)
+        owner = _spot_object(spot, world_poses, eus_names, mapping, dump.warnings)
         relative = world_poses[owner][1].inverse().compose(_pose(spot.transform))
         if relative.is_yaw_only(1e-7):
             relative = Pose.from_xyz_yaw(*relative.position, yaw=relative.yaw)
@@ -89,8 +154,15 @@ def dump_to_world(dump, mapping, name=None):
                   *_bounds(settings, objects, world_poses, dump), objects, spots, source=dump.source)
     if "robot_start" in settings:
         start = settings["robot_start"]
-        world.robot_start = Pose(start["position"], start["orientation"]) if "orientation" in start else \
-            Pose.from_xyz_yaw(*start["position"], yaw=start.get("yaw", 0.0))
+        if isinstance(start, str):  # a spot of the scene, e.g. JSK's init-spot
+            named = [spot for spot in dump.spots if spot.name == start]
+            if not named:
+                raise WorldError(f"{mapping.source}: world.robot_start: the scene has no spot '{start}'")
+            pose = _pose(named[0].transform)
+            world.robot_start = Pose.from_xyz_yaw(pose.position[0], pose.position[1], 0.0, yaw=pose.yaw)
+        else:
+            world.robot_start = Pose(start["position"], start["orientation"]) if "orientation" in start else \
+                Pose.from_xyz_yaw(*start["position"], yaw=start.get("yaw", 0.0))
     # Round-trip through the schema's own reader, so a converted world obeys every rule of a world file.
     return world_from_dict(world.to_dict(), source=f"{dump.source} (converted)")
 

@@ -1,8 +1,9 @@
 """An annotated world as a EusLisp scene file of named boxes and spots that irteusgl loads.
 
 Each object becomes a cascaded-link of make-cube bodies (one per part, in the part's current pose)
-placed with :newcoords; its class, parent and movability ride along as properties
-(:semantic-class, :smn-parent, :smn-movable), spots carry :spot-object, and the scene carries the
+placed with :newcoords, under the name the EusLisp scene it came from gave it; its class, parent,
+movability and world name ride along as properties (:semantic-class, :smn-parent, :smn-movable,
+:smn-name), spots carry :spot-object, and the scene carries the
 world's classes, bounds and robot start as JSON in :smn-world, so reading the file back gives the
 same world.  Lengths are millimetres, as EusLisp files have them.
 """
@@ -71,13 +72,15 @@ def _object_form(world, obj):
         yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
         boxes.append(f"(list {_string(part.name)} {_vector(extents * 1000.0)} {_vector(centre * 1000.0)} "
                      f"{_number(yaw)} {_vector(part.color)})")
-    lines = [f"(let ((obj (instance smn-box-object :init :name {_string(obj.name)}",
+    lines = [f"(let ((obj (instance smn-box-object :init :name {_string(obj.eus_name or obj.name)}",
              "                :boxes (list " + "\n                             ".join(boxes) + "))))",
              f"  (send obj :newcoords {_coords(world.object_pose(obj.name))})",
              f"  (send obj :put :semantic-class {_string(obj.class_name or NO_CLASS)})",
              f"  (send obj :put :smn-movable {_string('true' if obj.movable else 'false')})"]
     if obj.parent is not None:
         lines.append(f"  (send obj :put :smn-parent {_string(obj.parent)})")
+    if obj.eus_name is not None:  # EusLisp's own (repeated) name is restored; the world's rides along
+        lines.append(f"  (send obj :put :smn-name {_string(obj.name)})")
     lines.append("  obj)")
     return "\n".join("    " + line for line in lines)
 
