@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Milliseconds per VGA frame of the localisation chain and of each stage, on sim frames with
-their true labels; in the same run, python3-pcl Euclidean clustering of the full clouds (no
-downsampling) and Open3D's cluster_dbscan on the same points, as ratios; and the box accuracy of
-the chain against full-resolution clustering.
+their true labels; in the same run, on the full clouds (stride 1, no downsampling), the package's
+exact grid clustering, python3-pcl's EuclideanClusterExtraction and Open3D's cluster_dbscan, as
+ratios, with how many of the class clouds each partitions as PCL does; and the box accuracy of the
+chain against full-resolution clustering.
 
 Run: ./with_env.sh python3 bench/bench_localisation.py [--frames 30]"""
 import argparse
@@ -11,7 +12,8 @@ import time
 
 import numpy as np
 
-from semantic_map_navigation.localisation.clustering import dbscan_clusters, euclidean_clusters
+from semantic_map_navigation.localisation.clustering import dbscan_clusters, euclidean_clusters, voxel_clusters
+from semantic_map_navigation.localisation.grid_clustering import grid_clusters
 from semantic_map_navigation.localisation.completion import class_shapes
 from semantic_map_navigation.localisation.evaluation import camera_poses, evaluate, summary_rows
 from semantic_map_navigation.localisation.indices import label_indices
@@ -52,29 +54,33 @@ def main():
           f"({1000 / np.mean(totals):.0f} Hz); stages: " +
           ", ".join(f"{k} {np.mean(v):.1f}" for k, v in stages.items()))
 
-    pcl_ms, o3d_ms, points_count = [], [], []
+    timings = {"pcl": [], "grid": [], "open3d": [], "voxel approximation": []}
+    methods = {"pcl": euclidean_clusters, "grid": grid_clusters, "open3d": dbscan_clusters,
+               "voxel approximation": lambda p, t, lo, hi: voxel_clusters(p, t, lo, hi, 0.05)}
+    same, points_count = {name: 0 for name in methods}, []
     full = frames[: min(args.full_frames, len(frames))]
     for labels, points, pose in full:
         flat = points.reshape(-1, 3)
         finite = np.flatnonzero(np.all(np.isfinite(flat), axis=1))
         for _, index in label_indices(labels.reshape(-1)[finite], 0, (255,)).items():
-            class_points = pose.transform_points(flat[finite[index]])
+            class_points = pose.transform_points(flat[finite[index]]).astype(np.float32)
             points_count.append(len(class_points))
-            start = time.perf_counter()
-            euclidean_clusters(class_points, 0.1, 10, 10 ** 7)
-            pcl_ms.append((time.perf_counter() - start) * 1000)
-            start = time.perf_counter()
-            dbscan_clusters(class_points, 0.1, 10, 10 ** 7)
-            o3d_ms.append((time.perf_counter() - start) * 1000)
-    chain_cluster = np.mean(stages["clustering"])
-    print(f"full-resolution clustering of the same frames' class clouds ({np.mean(points_count):.0f} points "
-          f"per class on average): python3-pcl {np.sum(pcl_ms) / len(full):.1f} ms/frame, "
-          f"Open3D cluster_dbscan {np.sum(o3d_ms) / len(full):.1f} ms/frame; "
-          f"chain clustering {chain_cluster:.1f} ms/frame, "
-          f"i.e. pcl-full / chain {np.sum(pcl_ms) / len(full) / chain_cluster:.0f}x, "
-          f"open3d / pcl {np.sum(o3d_ms) / np.sum(pcl_ms):.2f}x")
+            partitions = {}
+            for name, method in methods.items():
+                start = time.perf_counter()
+                partitions[name] = {frozenset(c.tolist()) for c in method(class_points, 0.1, 10, 25000)}
+                timings[name].append((time.perf_counter() - start) * 1000)
+            for name in methods:
+                same[name] += partitions[name] == partitions["pcl"]
+    per_frame = {name: np.sum(values) / len(full) for name, values in timings.items()}
+    print(f"full-resolution clustering of {len(points_count)} class clouds from {len(full)} VGA frames "
+          f"({np.mean(points_count):.0f} points on average, tolerance 0.1 m, sizes 10-25000): " +
+          "; ".join(f"{name} {per_frame[name]:.1f} ms/frame, PCL's partition in {same[name]}/{len(points_count)}"
+                    for name in methods) +
+          f"; pcl / grid {per_frame['pcl'] / per_frame['grid']:.1f}x, open3d / pcl "
+          f"{per_frame['open3d'] / per_frame['pcl']:.2f}x")
 
-    for title, options in (("chain (stride 4, voxel clustering)", LocaliserOptions()),
+    for title, options in (("chain (stride 4, exact grid clustering)", LocaliserOptions()),
                            ("full resolution, every point clustered",
                             LocaliserOptions(downsample="none", cluster_leaf=0.0))):
         errors, _ = evaluate(Localiser(shapes, options, len(annotated.classes)), world, profile, camera,

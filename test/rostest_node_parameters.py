@@ -49,6 +49,12 @@ class NodeParametersTest(unittest.TestCase):
         self.assert_stops(self.start("object_localiser", "loc_a", f"_world:={WORLD}", "_max_size:=0"),
                           "/loc_a/max_size", "positive integer")
 
+    def test_localiser_refuses_unknown_box_labels_and_clustering(self):
+        self.assert_stops(self.start("object_localiser", "loc_b", f"_world:={WORLD}", "_box_labels:=index"),
+                          "/loc_b/box_labels", "expected one of class, jsk")
+        self.assert_stops(self.start("object_localiser", "loc_c", f"_world:={WORLD}", "_clustering:=kmeans"),
+                          "clustering must be one of grid, pcl, open3d")
+
     def test_collector_refuses_an_unknown_frame_filter_preset(self):
         with tempfile.TemporaryDirectory() as directory:
             result = self.start("dataset_collector", "col_a", f"_world:={WORLD}", f"_save_dir:={directory}/ds",

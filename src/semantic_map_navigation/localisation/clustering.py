@@ -1,5 +1,10 @@
-"""Euclidean clustering of points, with PCL (Debian's python3-pcl) or Open3D's DBSCAN."""
+"""Euclidean clustering of points: the exact grid method (grid_clustering.py, the default), PCL
+(Debian's python3-pcl) on the full cloud, Open3D's DBSCAN, and the voxel approximation.
+
+All but the approximation give pcl::EuclideanClusterExtraction's partition of the full cloud."""
 import numpy as np
+
+from .grid_clustering import grid_clusters
 
 
 def euclidean_clusters(points, tolerance=0.1, min_size=10, max_size=25000):
@@ -39,9 +44,11 @@ def voxel_downsample(points, leaf_size):
 
 
 def voxel_clusters(points, tolerance=0.1, min_size=10, max_size=25000, leaf=None, cluster=euclidean_clusters):
-    """Cluster one point per voxel of `leaf` (default tolerance / 2), then give every point its
-    voxel's cluster: nearly the full-resolution result at a fraction of the neighbour searches.
-    Sizes count the original points."""
+    """An approximation, kept as a named option (LocaliserOptions.cluster_leaf > 0): cluster one
+    point per voxel of `leaf` (default tolerance / 2), then give every point its voxel's cluster.
+    A voxel's first point stands for it, so two representatives across a gap can be farther apart
+    than the closest points: it never merges what PCL splits, but may split what PCL joins, and
+    with max_size it then keeps pieces PCL would drop.  Sizes count the original points."""
     if len(points) < min_size:
         return []
     leaf = leaf or tolerance / 2.0
@@ -56,3 +63,6 @@ def voxel_clusters(points, tolerance=0.1, min_size=10, max_size=25000, leaf=None
     out = [np.flatnonzero(point_label == k) for k in range(len(voxel_clusters_))]
     out = [c for c in out if min_size <= len(c) <= max_size]
     return sorted(out, key=len, reverse=True)
+
+
+CLUSTERINGS = {"grid": grid_clusters, "pcl": euclidean_clusters, "open3d": dbscan_clusters}

@@ -24,3 +24,22 @@ def stride_mask(height, width, stride):
     mask = np.zeros((height, width), dtype=bool)
     mask[::stride, ::stride] = True
     return mask.reshape(-1)
+
+
+BOX_LABELS = ("class", "jsk")
+
+
+def box_label_convention(value):
+    """The ~box_labels value; ValueError names the choices."""
+    if value not in BOX_LABELS:
+        raise ValueError(f"expected one of {', '.join(BOX_LABELS)}, got '{value}'")
+    return value
+
+
+def box_label(class_id, convention="class", bg_label=0):
+    """The label a box of class `class_id` carries: the class id itself ("class", this package's),
+    or the index of the class's cluster in label_to_cluster_point_indices' output ("jsk": the
+    background's cluster is left out, so class id - 1 with the background at 0), which is the label
+    JSK's cluster_point_indices_decomposer gives its boxes."""
+    box_label_convention(convention)
+    return class_id - 1 if convention == "jsk" and class_id > bg_label else class_id

@@ -6,7 +6,7 @@ from typing import Dict, List
 import numpy as np
 
 from .box_fit import Box, fit_box, organized_normals
-from .clustering import dbscan_clusters, euclidean_clusters, voxel_clusters, voxel_downsample
+from .clustering import CLUSTERINGS, voxel_clusters, voxel_downsample
 from .class_check import pinhole_from_cloud, shape_problem, top_confirmed
 from .completion import CompletedObject, complete
 from .indices import label_indices, stride_mask
@@ -25,9 +25,13 @@ class LocaliserOptions:
     keep: str = "largest"  # largest | all clusters per class
     box_yaw: str = "min_area"  # min_area | pca: footprint fallback when few face normals
     use_normals: bool = True  # yaw from the vertical faces' normals where there are enough
-    clustering: str = "pcl"  # pcl | open3d
-    cluster_leaf: float = 0.05  # m: cluster one point per voxel of this size (0: every point)
+    clustering: str = "grid"  # grid (exact, fast) | pcl (full cloud) | open3d: the same partition
+    cluster_leaf: float = 0.0  # m: > 0 clusters one point per voxel of this size instead (an approximation)
     check_class: bool = True  # drop detections whose size cannot be their class's (class_check.py)
+
+    def __post_init__(self):
+        if self.clustering not in CLUSTERINGS:
+            raise ValueError(f"clustering must be one of {', '.join(CLUSTERINGS)}, got '{self.clustering}'")
 
 
 @dataclass
@@ -57,22 +61,27 @@ class Localiser:
         self.label_count = label_count
 
     def split_oversized(self, points, normals, members, label):
+        """[(piece, box)]: the cluster, or as many equal pieces along its long side as its class's
+        footprint fits, each with the box fitted to it."""
+        box = self._fit(points, normals, members)
         shape = self.shapes.get(label)
-        if shape is None:
-            return [members]
-        xy = points[members, :2]
-        box = fit_box(points[members], self.options.box_yaw,
-                      normals=normals[members] if normals is not None else None)
+        if shape is None or box is None:
+            return [(members, box)]
         axis = np.array([np.cos(box.yaw), np.sin(box.yaw)])
         if box.dimensions[1] > box.dimensions[0]:
             axis = np.array([-axis[1], axis[0]])
         pieces = int(round(max(box.dimensions[:2]) / max(shape.dimensions[:2])))
         if pieces < 2:
-            return [members]
-        along = xy @ axis
+            return [(members, box)]
+        along = points[members, :2] @ axis
         edges = np.linspace(along.min(), along.max(), pieces + 1)
         bins = np.clip(np.searchsorted(edges, along, side="right") - 1, 0, pieces - 1)
-        return [members[bins == k] for k in range(pieces)]
+        return [(piece, self._fit(points, normals, piece)) for piece in (members[bins == k] for k in range(pieces))]
+
+    def _fit(self, points, normals, members):
+        if len(members) < 3:
+            return None
+        return fit_box(points[members], self.options.box_yaw, normals=normals[members] if normals is not None else None)
 
     def _below_class_top(self, class_points, part, label, margin=0.1):
         """A cluster's points no higher than its class's top (plus a margin): labels that spill onto
@@ -84,87 +93,131 @@ class Localiser:
         kept = part[class_points[part, 2] <= shape.dimensions[2] + margin]
         return kept if len(kept) >= max(self.options.min_size, 0.3 * len(part)) else part
 
-    def process(self, labels, points, camera_pose):
-        """labels (H, W) ints and organized points (H, W, 3) of one frame in the camera's optical
-        frame; camera_pose puts that frame in the target frame (z up, floor at 0)."""
-        options, result = self.options, Result()
-        if labels.shape != points.shape[:2]:
-            raise ValueError(f"label image {labels.shape[1]}x{labels.shape[0]} and cloud "
-                             f"{points.shape[1]}x{points.shape[0]} differ in size")
-        tick = time.perf_counter()
-
-        def lap(name):
-            nonlocal tick
-            now = time.perf_counter()
-            result.timings[name] = result.timings.get(name, 0.0) + (now - tick) * 1000.0
-            tick = now
-
+    # ------------------------------------------------------------------ the stages of a frame
+    def _class_indices(self, labels, points):
+        """{label: flat indices of its finite (strided) points}."""
+        options = self.options
         height, width = labels.shape
-        flat_points = points.reshape(-1, 3)
         if options.downsample == "stride" and options.stride > 1:
             candidates = np.flatnonzero(stride_mask(height, width, options.stride))
         else:
             candidates = np.arange(height * width)
+        flat_points = points.reshape(-1, 3)
         candidates = candidates[np.all(np.isfinite(flat_points[candidates]), axis=1)]
-        per_class = {label: candidates[index] for label, index in label_indices(
+        return {label: candidates[index] for label, index in label_indices(
             labels.reshape(-1)[candidates], options.bg_label, options.ignore_labels, self.label_count).items()}
-        step = options.stride if options.downsample == "stride" and options.stride > 1 else 1
-        border = max(2, step)
+
+    def _step(self):
+        options = self.options
+        return options.stride if options.downsample == "stride" and options.stride > 1 else 1
+
+    def _normals(self, points, rotation):
+        """Normals in the target frame on the (strided) organized grid, so that neighbours are a step
+        apart as the points are; None when not used."""
+        if not self.options.use_normals:
+            return None
+        step = self._step()
+        grid = organized_normals(points[::step, ::step]) @ rotation.T.astype(np.float32)
+        return grid.reshape(-1, 3), grid.shape[1]
+
+    def _class_cloud(self, index, points, camera_pose, rotation, normals, width):
+        """The class's points (and normals) in the target frame, voxel-thinned where asked."""
+        class_points = points.reshape(-1, 3)[index] @ rotation.T + camera_pose.position
+        class_normals = None
+        if normals is not None:
+            grid_normals, grid_width = normals
+            step = self._step()
+            rows, cols = np.divmod(index, width)
+            class_normals = grid_normals[(rows // step) * grid_width + cols // step]
+        if self.options.downsample == "voxel":
+            chosen = voxel_downsample(class_points, self.options.leaf_size)
+            index, class_points = index[chosen], class_points[chosen]
+            class_normals = class_normals[chosen] if class_normals is not None else None
+        return index, class_points, class_normals
+
+    def _clusters(self, class_points):
+        options = self.options
+        cluster = CLUSTERINGS[options.clustering]
+        if options.cluster_leaf > 0:
+            clusters = voxel_clusters(class_points, options.tolerance, options.min_size, options.max_size,
+                                      options.cluster_leaf, cluster)
+        else:
+            clusters = cluster(class_points, options.tolerance, options.min_size, options.max_size)
+        return clusters[:1] if options.keep == "largest" else clusters
+
+    def _detection(self, label, index, part, box, shape_check, labels_shape):
+        """The detection of one fitted piece, or None when its box is no box."""
+        if box is None or not box.is_valid():
+            return None
+        height, width = labels_shape
+        border = max(2, self._step())
+        rows, cols = np.divmod(index[part], width)
+        truncated = bool(rows.min() < border or cols.min() < border or
+                         rows.max() >= height - border or cols.max() >= width - border)
+        detection = Detection(label, index[part], box, truncated=truncated)
+        if label in self.shapes:
+            detection.rejected = shape_check(box, label) or ""
+            if not detection.rejected:
+                detection.completed = complete(box, shape_check.camera_position, self.shapes[label], len(part),
+                                               truncated)
+        return detection
+
+    def process(self, labels, points, camera_pose):
+        """labels (H, W) ints and organized points (H, W, 3) of one frame in the camera's optical
+        frame; camera_pose puts that frame in the target frame (z up, floor at 0)."""
+        result = Result()
+        if labels.shape != points.shape[:2]:
+            raise ValueError(f"label image {labels.shape[1]}x{labels.shape[0]} and cloud "
+                             f"{points.shape[1]}x{points.shape[0]} differ in size")
+        lap = _Laps(result.timings)
+        per_class = self._class_indices(labels, points)
         lap("indices")
         rotation = camera_pose.rotation.as_matrix()
-        normals = None
-        if options.use_normals:
-            # On the (strided) organized grid, so neighbours are a step apart as the points are.
-            grid_normals = organized_normals(points[::step, ::step]) @ rotation.T.astype(np.float32)
-            grid_width = grid_normals.shape[1]
-            normals = grid_normals.reshape(-1, 3)
+        normals = self._normals(points, rotation)
         lap("normals")
-        intrinsics = None
-        cluster = dbscan_clusters if options.clustering == "open3d" else euclidean_clusters
+        shape_check = _ShapeCheck(self, points, camera_pose)
         for label, index in per_class.items():
-            class_points = flat_points[index] @ rotation.T + camera_pose.position
-            class_normals = None
-            if normals is not None:
-                rows, cols = np.divmod(index, width)
-                class_normals = normals[(rows // step) * grid_width + cols // step]
+            index, class_points, class_normals = self._class_cloud(index, points, camera_pose, rotation, normals,
+                                                                   labels.shape[1])
             lap("transform")
-            if options.downsample == "voxel":
-                chosen = voxel_downsample(class_points, options.leaf_size)
-                index, class_points = index[chosen], class_points[chosen]
-                class_normals = class_normals[chosen] if class_normals is not None else None
-            if options.cluster_leaf > 0:
-                clusters = voxel_clusters(class_points, options.tolerance, options.min_size, options.max_size,
-                                          options.cluster_leaf, cluster)
-            else:
-                clusters = cluster(class_points, options.tolerance, options.min_size, options.max_size)
+            clusters = self._clusters(class_points)
             lap("clustering")
-            if options.keep == "largest":
-                clusters = clusters[:1]
             for members in clusters:
-                for part in self.split_oversized(class_points, class_normals, members, label):
-                    part = self._below_class_top(class_points, part, label)
-                    if len(part) < 3:
-                        continue
-                    box = fit_box(class_points[part], options.box_yaw,
-                                  normals=class_normals[part] if class_normals is not None else None)
-                    if not box.is_valid():
-                        continue
-                    rows, cols = np.divmod(index[part], width)
-                    truncated = bool(rows.min() < border or cols.min() < border or
-                                     rows.max() >= height - border or cols.max() >= width - border)
-                    detection = Detection(label, index[part], box, truncated=truncated)
-                    if options.check_class and label in self.shapes:
-                        if intrinsics is None:  # fitted once per frame, when a cluster is first checked
-                            intrinsics = [pinhole_from_cloud(points)]
-                        seen_top = top_confirmed(box, float(self.shapes[label].dimensions[2]), points, camera_pose,
-                                                 intrinsics[0])
-                        detection.rejected = shape_problem(box, self.shapes[label], seen_top) or ""
-                        if detection.rejected:
-                            result.rejected.append(detection)
-                            continue
-                    if label in self.shapes:
-                        detection.completed = complete(box, camera_pose.position, self.shapes[label], len(part),
-                                                       truncated)
-                    result.detections.append(detection)
+                members = self._below_class_top(class_points, members, label)
+                for part, box in self.split_oversized(class_points, class_normals, members, label):
+                    detection = self._detection(label, index, part, box, shape_check, labels.shape)
+                    if detection is not None:
+                        (result.rejected if detection.rejected else result.detections).append(detection)
             lap("boxes")
         return result
+
+
+class _Laps:
+    """Milliseconds per stage, added up over a frame's classes."""
+
+    def __init__(self, timings):
+        self.timings, self.tick = timings, time.perf_counter()
+
+    def __call__(self, name):
+        now = time.perf_counter()
+        self.timings[name] = self.timings.get(name, 0.0) + (now - self.tick) * 1000.0
+        self.tick = now
+
+
+class _ShapeCheck:
+    """Whether a box can be its class's (class_check.shape_problem); the camera's intrinsics are
+    fitted once per frame, when a box is first checked."""
+
+    def __init__(self, localiser, points, camera_pose):
+        self.localiser, self.points, self.camera_pose = localiser, points, camera_pose
+        self.camera_position = camera_pose.position
+        self.intrinsics = None
+
+    def __call__(self, box, label):
+        if not self.localiser.options.check_class:
+            return ""
+        shape = self.localiser.shapes[label]
+        if self.intrinsics is None:
+            self.intrinsics = pinhole_from_cloud(self.points)
+        seen_top = top_confirmed(box, float(shape.dimensions[2]), self.points, self.camera_pose, self.intrinsics)
+        return shape_problem(box, shape, seen_top)
