@@ -45,11 +45,21 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pcl</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- irteusgl: the EusLisp scene reader's real-EusLisp back-end -->
+  <exec_depend>jskeus</exec_depend>
+  <!-- dot: task_graph's PNG -->
+  <exec_depend>graphviz</exec_depend>
+  <!-- X11's rgb.txt (Debian package x11-common): EusLisp's colour names, for the Python scene reader -->
+  <exec_depend>x11-common</exec_depend>
   <!-- pip-only (no Debian package): installed into the venv by setup.sh from config/pip-requirements.txt -->
   <exec_depend>python3-open3d-pip</exec_depend>
   <exec_depend>python3-torch</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-unified-planning-pip</exec_depend>
+  <exec_depend>python3-up-fast-downward-pip</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>

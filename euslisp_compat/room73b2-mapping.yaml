@@ -25,6 +25,7 @@ spots:
   /eng2/7f/room73B2-front-of-tv: room73b2-sharp-52-aquostv
   coe-spot: room73b2-coe-450-shelf
 world:
+  symmetric_classes: [table]   # a table looks the same turned 180 deg
   name: room73b2
   frame_id: map
   robot_start: init-spot   # JSK's start, just inside the doors

@@ -8,7 +8,8 @@
   <arg name="robot" default="pr2"/>
   <arg name="save_dir" default="$(env HOME)/.ros/semantic_map_navigation/dataset"/>
   <arg name="duration" default="600" doc="seconds of (sim) time to move around; 0 = until stopped"/>
-  <arg name="camera_ns" default="$(eval '/xtion' if arg('robot') == 'hrp2' else '/kinect_head')"/>
+  <!-- the robot profile's camera.namespace (the profile's only 'namespace:' line) -->
+  <arg name="camera_ns" default="$(eval [line.split(':', 1)[1].split('#')[0].strip() for line in open(arg('robot') if arg('robot').endswith('.yaml') else find('semantic_map_navigation') + '/config/robots/' + arg('robot') + '.yaml') if line.strip().startswith('namespace:')][0])"/>
   <arg name="image" default="$(arg camera_ns)/rgb/image_rect_color"/>
   <arg name="cloud" default="$(arg camera_ns)/depth_registered/points"/>
   <arg name="info" default="$(arg camera_ns)/rgb/camera_info"/>

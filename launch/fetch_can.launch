@@ -25,7 +25,8 @@
   <arg name="height" default="240"/>
   <arg name="real_time_factor" default="1.0" doc="(sim) sim seconds per wall second; 0: as fast as it can"/>
   <arg name="seed" default="0"/>
-  <arg name="camera_ns" default="$(eval '/xtion' if arg('robot') == 'hrp2' else '/kinect_head')"/>
+  <!-- the robot profile's camera.namespace (the profile's only 'namespace:' line) -->
+  <arg name="camera_ns" default="$(eval [line.split(':', 1)[1].split('#')[0].strip() for line in open(arg('robot') if arg('robot').endswith('.yaml') else find('semantic_map_navigation') + '/config/robots/' + arg('robot') + '.yaml') if line.strip().startswith('namespace:')][0])"/>
   <arg name="image" default="$(arg camera_ns)/rgb/image_rect_color"/>
   <arg name="cloud" default="$(arg camera_ns)/depth_registered/points"/>
   <arg name="depth" default="$(arg camera_ns)/depth_registered/image_rect"/>

@@ -12,12 +12,12 @@
   <arg name="seed" default="0"/>
   <arg name="noise" default="true" doc="false turns off every deliberate imperfection at once"/>
   <arg name="depth_noise" default="$(arg noise)"/>
-  <arg name="color_noise" default="2.0"/>
+  <arg name="color_noise" default="$(eval 2.0 if noise else 0.0)" doc="std of the colour noise (8-bit units)"/>
   <arg name="motion_blur" default="$(arg noise)"/>
   <arg name="light_variation" default="$(arg noise)"/>
   <arg name="odometry_drift" default="$(arg noise)"/>
   <arg name="localisation_error" default="$(arg noise)"/>
-  <arg name="stamp_jitter" default="0.004"/>
+  <arg name="stamp_jitter" default="$(eval 0.004 if noise else 0.0)" doc="s of random offset of the depth stamp"/>
   <arg name="rviz" default="false"/>
 
   <param name="/use_sim_time" value="true"/>

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: `rosrun semantic_map_navigation fetch_can` runs fetch_can.launch to the task's end and
-exits with its status: 0 with the success line in a rearranged room; non-zero in geometric mode
-(the baseline, which fails there), naming the failing action and why."""
+exits with its status: 0 with the success line in a rearranged room (the task given as a JSK roseus
+script); non-zero in geometric mode (the baseline, which fails there), naming the failing action and
+why."""
 import os
 import subprocess
 import sys
@@ -38,11 +39,13 @@ class FetchCanCommandTest(unittest.TestCase):
         self.assertTrue(saved, "the updated map was not saved when the task ended")
 
     def test_2_the_semantic_map_succeeds_in_the_rearranged_room_with_status_0(self):
-        code, output, saved = fetch_can()
+        # the task given as a JSK roseus script, as it is
+        code, output, saved = fetch_can(f"task:={os.path.join(ROOT, 'test', 'euslisp', 'tasks', 'fetch-can-roseus.l')}")
         self.assertEqual(code, 0, output[-3000:])
         self.assertRegex(output, r"task SUCCEEDED after \d+ actions in \d+ s: goal reached")
         self.assertRegex(output, r"step \d+: place-object georgia-coffee-can room73b2-karimoku-table \S+: succeeded")
         self.assertTrue(saved)
+        self.assertIn("skipped the '#!/usr/bin/env roseus' line", output)
 
 
 if __name__ == "__main__":

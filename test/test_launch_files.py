@@ -45,3 +45,38 @@ def test_a_real_robot_launch_has_no_simulator_defaults():
     acquisition = load_config_default([(os.path.join(LAUNCH_DIR, "acquisition.launch"),
                                         ["sim:=false", "move_base:=/robot/move_base"])], None).params
     assert acquisition["/moving_around/move_base"].value == "/robot/move_base"
+
+
+def test_noise_false_turns_every_imperfection_off():
+    from roslaunch.config import load_config_default
+    launch = os.path.join(LAUNCH_DIR, "sim.launch")
+    quiet = load_config_default([(launch, ["noise:=false"])], None).params
+    for name in ("depth_noise", "motion_blur", "light_variation", "odometry_drift", "localisation_error"):
+        assert quiet[f"/sim/{name}"].value is False, name
+    assert quiet["/sim/color_noise"].value == 0.0 and quiet["/sim/stamp_jitter"].value == 0.0
+    noisy = load_config_default([(launch, [])], None).params
+    assert noisy["/sim/color_noise"].value == 2.0 and noisy["/sim/stamp_jitter"].value == 0.004
+
+
+def test_the_localiser_takes_the_segmentation_nodes_labels_unless_told_otherwise():
+    from roslaunch.config import load_config_default
+    config = load_config_default([(os.path.join(LAUNCH_DIR, "localisation.launch"), [])], None)
+    (node,) = [n for n in config.nodes if n.name == "object_localiser"]
+    assert ["~input/label", "/fcn_object_segmentation/output"] in [list(r) for r in node.remap_args]
+
+
+@pytest.mark.parametrize("launch_file", ["fetch_can.launch", "acquisition.launch"])
+def test_the_camera_namespace_comes_from_the_robot_profile(tmp_path, launch_file):
+    from roslaunch.config import load_config_default
+    from semantic_map_navigation.robot_profile import load_profile
+    profiles = os.path.join(os.path.dirname(LAUNCH_DIR), "config", "robots")
+    custom = tmp_path / "my-robot.yaml"
+    custom.write_text(open(os.path.join(profiles, "pr2.yaml")).read().replace("namespace: /kinect_head",
+                                                                              "namespace: /my_camera  # ours"))
+    for robot in ("pr2", "hrp2", str(custom)):
+        namespace = load_profile(robot).camera_namespace
+        config = load_config_default([(os.path.join(LAUNCH_DIR, launch_file), [f"robot:={robot}"])], None)
+        remaps = [target for node in config.nodes for _, target in node.remap_args]
+        assert any(target.startswith(f"{namespace}/") for target in remaps), (robot, remaps)
+        assert not any(target.startswith(other) for target in remaps
+                       for other in {"/kinect_head/", "/xtion/", "/my_camera/"} - {f"{namespace}/"}), robot

@@ -4,6 +4,8 @@ format_version: 1
 name: room73b2
 frame_id: map
 classes: [background, refrigerator, table, drawer, door]
+# classes that look the same turned by 180 deg (their yaw is known modulo pi)
+symmetric_classes: [table]
 bounds: {min: [0.0, -1.6], max: [6.1, 3.4]}
 robot_start: {position: [1.5, 0.5, 0.0], yaw: 0.0}
 objects:

@@ -3,6 +3,8 @@ format_version: 1
 name: room73b2-rearranged-7
 frame_id: map
 classes: [background, refrigerator, table, drawer, door]
+# classes that look the same turned by 180 deg (their yaw is known modulo pi)
+symmetric_classes: [table]
 bounds:
   min: [0.0, -1.6]
   max: [6.1, 3.4]

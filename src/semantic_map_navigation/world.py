@@ -107,6 +107,7 @@ class World:
     spots: List[Spot]
     robot_start: Pose = field(default_factory=Pose)
     source: str = "<memory>"
+    symmetric_classes: List[str] = field(default_factory=list)  # the same turned 180 deg: yaw known modulo pi
 
     def object(self, name):
         for obj in self.objects:
@@ -297,7 +298,7 @@ def _read_object(reader, data, where, classes):
 def world_from_dict(data, source="<memory>"):
     reader = _Reader(source)
     reader.check_keys(data, "top level", ["format_version", "name", "frame_id", "classes", "bounds", "objects"],
-                      ["spots", "robot_start"])
+                      ["spots", "robot_start", "symmetric_classes"])
     if data["format_version"] != FORMAT_VERSION:
         reader.fail("format_version", f"is {data['format_version']!r}; this reader knows {FORMAT_VERSION}")
     classes = data["classes"]
@@ -334,8 +335,11 @@ def world_from_dict(data, source="<memory>"):
             reader.fail(f"spot '{name}'", "duplicate spot name")
         spots.append(Spot(name, spot["object"], reader.pose(spot["pose"], f"spot '{name}'.pose")))
     robot_start = reader.pose(data["robot_start"], "robot_start") if "robot_start" in data else Pose()
+    symmetric = data.get("symmetric_classes") or []
+    if not isinstance(symmetric, list) or any(c not in classes[1:] for c in symmetric):
+        reader.fail("symmetric_classes", f"must be a list of the classes {classes[1:]}, got {symmetric!r}")
     return World(data["name"], data["frame_id"], list(classes), bounds_min, bounds_max, objects, spots,
-                 robot_start, source)
+                 robot_start, source, list(symmetric))
 
 
 def _check_parent_cycles(reader, objects):
@@ -396,6 +400,7 @@ def _world_to_dict(world):
         "name": world.name,
         "frame_id": world.frame_id,
         "classes": list(world.classes),
+        "symmetric_classes": list(world.symmetric_classes),
         "bounds": {"min": _floats(world.bounds_min), "max": _floats(world.bounds_max)},
         "robot_start": _pose_to_dict(world.robot_start),
         "objects": objects,

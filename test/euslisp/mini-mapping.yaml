@@ -6,5 +6,6 @@ rules:
 spots:
   bin-spot: mini-trash-bin
 world:
+  symmetric_classes: [table]   # a table looks the same turned 180 deg
   name: mini-room
   robot_start: {position: [0.5, 0.5, 0.0], yaw: 0.0}

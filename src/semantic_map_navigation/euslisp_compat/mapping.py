@@ -87,9 +87,9 @@ def mapping_from_dict(data, source="<memory>"):
     world = data.get("world") or {}
     if not isinstance(world, dict):
         fail("world", "must be a mapping")
-    extra = sorted(set(world) - {"name", "frame_id", "bounds", "robot_start"})
+    extra = sorted(set(world) - {"name", "frame_id", "bounds", "robot_start", "symmetric_classes"})
     if extra:
-        fail(f"world.{extra[0]}", "unknown field (known: name, frame_id, bounds, robot_start)")
+        fail(f"world.{extra[0]}", "unknown field (known: name, frame_id, bounds, robot_start, symmetric_classes)")
     start = world.get("robot_start")
     if start is not None and not (isinstance(start, str) and start) and \
             not (isinstance(start, dict) and "position" in start):

@@ -151,7 +151,8 @@ def dump_to_world(dump, mapping, name=None):
             relative = Pose.from_xyz_yaw(*relative.position, yaw=relative.yaw)
         spots.append(Spot(spot.name, owner, relative))
     world = World(name or settings.get("name", "scene"), settings.get("frame_id", "map"), list(classes),
-                  *_bounds(settings, objects, world_poses, dump), objects, spots, source=dump.source)
+                  *_bounds(settings, objects, world_poses, dump), objects, spots, source=dump.source,
+                  symmetric_classes=list(settings.get("symmetric_classes", [])))
     if "robot_start" in settings:
         start = settings["robot_start"]
         if isinstance(start, str):  # a spot of the scene, e.g. JSK's init-spot

@@ -96,6 +96,7 @@ def world_to_euslisp(world, function_name=None):
     """EusLisp text defining (FUNCTION) that returns the world as a scene-model."""
     function_name = function_name or lisp_function_name(world.name)
     settings = {"name": world.name, "frame_id": world.frame_id, "classes": list(world.classes),
+                "symmetric_classes": list(world.symmetric_classes),
                 "bounds": {"min": [float(v) for v in world.bounds_min], "max": [float(v) for v in world.bounds_max]},
                 "robot_start": {"position": [float(v) for v in world.robot_start.position],
                                 "orientation": [float(v) for v in world.robot_start.orientation]}}

@@ -45,8 +45,9 @@ class CompletedObject:
     confidence: float
 
 
-def class_shapes(world, symmetric=("table",)):
-    """{class id: ClassShape} from the first object of each class in the world."""
+def class_shapes(world):
+    """{class id: ClassShape} from the first object of each class in the world (the world says which
+    classes are symmetric)."""
     shapes = {}
     for obj in world.objects:
         if obj.class_name is None:
@@ -55,7 +56,7 @@ def class_shapes(world, symmetric=("table",)):
         if class_id not in shapes:
             lows, _ = shape_boxes(obj)
             shapes[class_id] = ClassShape(obj.dimensions.copy(), (obj.box_min + obj.box_max) / 2.0,
-                                          obj.class_name not in symmetric, closed=len(lows) == 1 and lows[0, 2] < 0.05)
+                                          obj.class_name not in world.symmetric_classes, closed=len(lows) == 1 and lows[0, 2] < 0.05)
     return shapes
 
 

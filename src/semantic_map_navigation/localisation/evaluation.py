@@ -55,8 +55,7 @@ def camera_poses(world, profile, count, seed):
         yield Pose.from_xyz_yaw(x, y, 0.0, yaw).compose(profile.optical_in_base(pan, tilt))
 
 
-def evaluate(localiser, world, profile, camera, frames=40, seed=0, distance=(1.0, 4.0), label_source=None,
-             symmetric_names=("table",)):
+def evaluate(localiser, world, profile, camera, frames=40, seed=0, distance=(1.0, 4.0), label_source=None):
     """Errors of completed boxes vs true ones, for objects `distance` m from the camera that the
     frame's true labels show with at least 200 pixels.  label_source(frame) gives the labels to use
     (default: the simulator's true labels)."""
@@ -87,7 +86,7 @@ def evaluate(localiser, world, profile, camera, frames=40, seed=0, distance=(1.0
                 errors.missed[class_name] = errors.missed.get(class_name, 0) + 1
                 continue
             yaw_error = abs(wrap_angle(best.completed.box.yaw - yaw))
-            if class_name in symmetric_names:
+            if class_name in world.symmetric_classes:
                 yaw_error = min(yaw_error, np.pi - yaw_error)
             errors.add(class_name, centre_error, yaw_error, best.truncated)
     return errors, timings

@@ -51,7 +51,6 @@ class MapOptions:
     min_confidence: float = 0.1  # weaker detections (far, cut by the image border) are dropped
     relocate_confidence: float = 0.25  # a detection must be this sure to move an object or start one
     established_weight: float = 1.5  # from this weight on, a yaw far off the estimate counts little
-    symmetric_classes: tuple = ("table",)  # turned by 180 deg they look the same: yaw is known modulo pi
 
 
 @dataclass
@@ -155,7 +154,7 @@ class SemanticMap:
         weight, confidence = track.weight, observation.confidence
         position = (obj.pose.position * weight + observation.pose.position * confidence) / (weight + confidence)
         yaw_error = wrap_angle(observation.pose.yaw - obj.pose.yaw)
-        if (obj.class_name in self.options.symmetric_classes or track.facing_decided) and abs(yaw_error) > np.pi / 2:
+        if (obj.class_name in self.world.symmetric_classes or track.facing_decided) and abs(yaw_error) > np.pi / 2:
             yaw_error = wrap_angle(yaw_error + np.pi)
         if abs(yaw_error) > self.options.yaw_gate and weight >= self.options.established_weight:
             confidence *= 0.25  # a completion that flipped its yaw: let it move the estimate little
@@ -220,7 +219,7 @@ class SemanticMap:
     def turn_symmetric(self, name):
         """Turn a symmetric object's estimate by 180 deg (the same object to the camera), which moves
         its spots to the other side; False for objects whose class has a front."""
-        if self.world.object(name).class_name not in self.options.symmetric_classes:
+        if self.world.object(name).class_name not in self.world.symmetric_classes:
             return False
         return self.turn_around(name)
 

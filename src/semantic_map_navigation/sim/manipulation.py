@@ -36,8 +36,7 @@ class SpotError:
 
 
 class Manipulator:
-    def __init__(self, tolerance=None, open_angle=1.9, symmetric_classes=("table",)):
-        self.symmetric_classes = symmetric_classes
+    def __init__(self, tolerance=None, open_angle=1.9):
         self.tolerance = tolerance or ManipulationTolerance()
         self.open_angle = open_angle
         self.holding = None  # name of the object in the gripper
@@ -87,7 +86,7 @@ class Manipulator:
             furniture_class = sim.world.object(furniture).class_name
         except KeyError as error:
             raise ManipulationError(f"the real world has no object '{furniture}'") from error
-        problem = self._check_pose(sim, spot, action == "place-object" and furniture_class in self.symmetric_classes)
+        problem = self._check_pose(sim, spot, action == "place-object" and furniture_class in sim.world.symmetric_classes)
         if problem:
             return False, problem
         world = sim.world.copy()

@@ -8,6 +8,7 @@ spots:
   /eng2/7f/jsk-room-fridge-front: jsk-room-fridge
   table-front-spot: jsk-room-table
 world:
+  symmetric_classes: [table]   # a table looks the same turned 180 deg
   name: jsk-room
   frame_id: map
   robot_start: init-spot
