@@ -49,6 +49,11 @@ class NodeParametersTest(unittest.TestCase):
         self.assert_stops(self.start("object_localiser", "loc_a", f"_world:={WORLD}", "_max_size:=0"),
                           "/loc_a/max_size", "positive integer")
 
+    def test_segmentation_refuses_the_chainer_backend(self):
+        model = os.path.join(os.path.dirname(SCRIPTS), "models", "compact_room73b2.pt")
+        self.assert_stops(self.start("fcn_object_segmentation", "seg_b", f"_model_file:={model}", "_backend:=chainer"),
+                          "/seg_b/backend", "'chainer' is not available")
+
     def test_localiser_refuses_unknown_box_labels_and_clustering(self):
         self.assert_stops(self.start("object_localiser", "loc_b", f"_world:={WORLD}", "_box_labels:=index"),
                           "/loc_b/box_labels", "expected one of class, jsk")

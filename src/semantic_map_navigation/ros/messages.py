@@ -71,13 +71,11 @@ def image_msg(array, encoding, msg_header):
 
 
 def float_image_msg(array, msg_header):
-    """32FC<n> Image of an (H, W, n) array; cv_bridge knows no OpenCV type past four channels."""
-    from sensor_msgs.msg import Image
-    array = np.ascontiguousarray(array, dtype="<f4")
-    height, width = array.shape[:2]
-    channels = 1 if array.ndim == 2 else array.shape[2]
-    return Image(header=msg_header, height=height, width=width, encoding=f"32FC{channels}", is_bigendian=0,
-                 step=width * 4 * channels, data=array.tobytes())
+    """32FC<n> Image of an (H, W) or (H, W, n) array, any n: cv_bridge's passthrough names the
+    encoding from the array's type and channels."""
+    msg = _BRIDGE.cv2_to_imgmsg(np.ascontiguousarray(array, dtype=np.float32), encoding="passthrough")
+    msg.header = msg_header
+    return msg
 
 
 def image_from_msg(msg, encoding="passthrough"):
@@ -220,10 +218,14 @@ def lookup_pose(buffer, target_frame, source_frame, stamp, timeout=0.0):
     return pose_from_transform(transform)
 
 
+# What cv_bridge converts to bgr8, as jsk_perception's nodes take their images.
+COLOUR_ENCODINGS = ("bgr8", "rgb8", "bgra8", "rgba8", "mono8", "mono16", "bgr16", "rgb16", "bgra16", "rgba16")
+
+
 def image_to_bgr(msg):
-    """bgr8 array of a colour Image; raises ValueError naming the encoding for anything else."""
-    if msg.encoding == "bgr8":
-        return image_from_msg(msg)
-    if msg.encoding == "rgb8":
-        return image_from_msg(msg)[..., ::-1].copy()
-    raise ValueError(f"image on frame '{msg.header.frame_id}' has encoding '{msg.encoding}'; bgr8 or rgb8 expected")
+    """bgr8 array of an Image in any of COLOUR_ENCODINGS, through cv_bridge; ValueError naming the
+    encoding for anything else."""
+    if msg.encoding not in COLOUR_ENCODINGS:
+        raise ValueError(f"image on frame '{msg.header.frame_id}' has encoding '{msg.encoding}'; one of "
+                         f"{', '.join(COLOUR_ENCODINGS)} expected")
+    return _BRIDGE.imgmsg_to_cv2(msg, desired_encoding="bgr8")

@@ -10,7 +10,8 @@ import numpy as np
 
 # Bytes per pixel of the encodings the nodes decode (sensor_msgs/image_encodings).
 _BYTES_PER_PIXEL = {"mono8": 1, "8UC1": 1, "bgr8": 3, "rgb8": 3, "8UC3": 3, "bgra8": 4, "rgba8": 4, "8UC4": 4,
-                    "mono16": 2, "16UC1": 2, "16SC1": 2, "32SC1": 4, "32FC1": 4, "64FC1": 8}
+                    "mono16": 2, "16UC1": 2, "16SC1": 2, "32SC1": 4, "32FC1": 4, "64FC1": 8,
+                    "bgr16": 6, "rgb16": 6, "bgra16": 8, "rgba16": 8}
 _FLOAT32 = 7  # sensor_msgs/PointField.FLOAT32
 
 

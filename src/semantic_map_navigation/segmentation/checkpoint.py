@@ -7,6 +7,7 @@ import torch
 from ..atomic_file import replace_atomically
 from .data import MEAN_BGR, STD_BGR
 from .models import make_model
+from .models.torchfcn_layout import TORCHFCN_MEAN_BGR, class_count_of, torchfcn_model_name, torchfcn_state_dict
 
 FORMAT = "semantic_map_navigation.segmentation/1"
 
@@ -23,16 +24,22 @@ def save_checkpoint(path, model, model_name, class_names, training, model_kwargs
     replace_atomically(path, lambda temporary: torch.save(state, temporary))
 
 
-def load_checkpoint(path, device="cpu"):
-    """(model in eval mode, checkpoint dict); CheckpointError names the file for anything wrong."""
+def load_checkpoint(path, device="cpu", target_names=None, model_name=None):
+    """(model in eval mode, checkpoint dict); CheckpointError names the file for anything wrong.
+
+    Besides this package's checkpoints, a torchfcn FCN32s/16s/8s state dict (or torchfcn's trainer
+    checkpoint holding one) loads, given its class names (`target_names`, ~target_names)."""
     if not os.path.exists(path):
         raise CheckpointError(f"{path}: no such checkpoint")
     try:
         state = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as error:  # torch raises many types for a corrupt file
         raise CheckpointError(f"{path}: not a readable checkpoint ({type(error).__name__}: {error})") from error
-    if not isinstance(state, dict) or state.get("format") != FORMAT:
-        raise CheckpointError(f"{path}: not a {FORMAT} checkpoint")
+    torchfcn = torchfcn_model_name(torchfcn_state_dict(state), model_name) if isinstance(state, dict) else None
+    if torchfcn is not None:
+        state = _torchfcn_checkpoint(path, torchfcn_state_dict(state), torchfcn, target_names)
+    if not isinstance(state, dict) or state.get("format") not in (FORMAT, "torchfcn"):
+        raise CheckpointError(f"{path}: not a {FORMAT} checkpoint (nor a torchfcn state dict)")
     try:
         model = make_model(state["model_name"], len(state["class_names"]), **state["model_kwargs"])
     except (KeyError, TypeError, ValueError) as error:
@@ -42,6 +49,22 @@ def load_checkpoint(path, device="cpu"):
         raise CheckpointError(f"{path}: its weights do not fit a '{state['model_name']}' model ({mismatch})")
     model.load_state_dict(state["state_dict"])
     return model.to(device).eval(), state
+
+
+def _torchfcn_checkpoint(path, state_dict, model_name, target_names):
+    """What load_checkpoint needs of a torchfcn state dict: its model, classes and normalisation."""
+    classes = class_count_of(state_dict)
+    if target_names is None:
+        raise CheckpointError(f"{path}: a torchfcn {model_name[len('torchfcn_'):]} state dict of {classes} classes; "
+                              "give their names (~target_names)")
+    if len(target_names) != classes:
+        raise CheckpointError(f"{path}: a torchfcn state dict of {classes} classes, but ~target_names has "
+                              f"{len(target_names)}: {list(target_names)}")
+    first_width = int(torch.as_tensor(state_dict["conv1_1.weight"]).shape[0])  # 64 in torchfcn's models
+    kwargs = {} if first_width == 64 else {"width_divisor": max(1, 64 // first_width)}
+    return {"format": "torchfcn", "model_name": model_name, "model_kwargs": kwargs, "class_names": list(target_names),
+            "normalisation": {"mean_bgr": list(TORCHFCN_MEAN_BGR), "std_bgr": [1.0, 1.0, 1.0]},
+            "training": {}, "state_dict": state_dict}
 
 
 def weights_mismatch(model, state_dict, shown=3):

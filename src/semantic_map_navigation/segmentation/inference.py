@@ -17,11 +17,11 @@ class Segmenter:
     @classmethod
     def from_checkpoint(cls, path, device="cpu", target_names=None, model_name=None):
         """Raises CheckpointError when target_names or model_name disagree with the checkpoint."""
-        model, state = load_checkpoint(path, device)
+        model, state = load_checkpoint(path, device, target_names, model_name)
         if target_names is not None and list(target_names) != state["class_names"]:
             raise CheckpointError(f"{path}: trained for classes {state['class_names']}, "
                                   f"not {list(target_names)} (~target_names)")
-        if model_name and model_name != state["model_name"]:
+        if model_name and state["model_name"] not in (model_name, f"torchfcn_{model_name}"):
             raise CheckpointError(f"{path}: holds a '{state['model_name']}' model, not '{model_name}' (~model_name)")
         return cls(model, state, device)
 
