@@ -19,7 +19,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 
 from semantic_map_navigation.camera_geometry import depth_to_points
-from semantic_map_navigation.msg import BoundingBoxArray
+from semantic_map_navigation.ros.recognition_msgs import BoundingBoxArray
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.ros import messages
 from semantic_map_navigation.ros.validation import box_problem

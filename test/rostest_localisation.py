@@ -11,7 +11,7 @@ import rostest
 from actionlib_msgs.msg import GoalStatus
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 
-from semantic_map_navigation.msg import BoundingBoxArray
+from semantic_map_navigation.ros.recognition_msgs import BoundingBoxArray
 from semantic_map_navigation.ros import messages
 from semantic_map_navigation.world import load_world
 

@@ -14,7 +14,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from semantic_map_navigation.msg import BoundingBoxArray
+from semantic_map_navigation.ros.recognition_msgs import BoundingBoxArray
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.ros import messages
 

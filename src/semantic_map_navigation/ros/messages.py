@@ -12,7 +12,7 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from semantic_map_navigation.geometry import Pose
-from semantic_map_navigation.msg import BoundingBox, BoundingBoxArray
+from .recognition_msgs import BoundingBox, BoundingBoxArray
 
 _BRIDGE = CvBridge()
 CLOUD_FIELDS = [PointField("x", 0, PointField.FLOAT32, 1), PointField("y", 4, PointField.FLOAT32, 1),

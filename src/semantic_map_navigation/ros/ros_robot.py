@@ -14,7 +14,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from ..camera_geometry import depth_to_points
 from ..geometry import Pose, turned_about
 from ..tasks.precise_drive import precise_goal_in_odom, precise_step
-from ..msg import BoundingBoxArray
+from .recognition_msgs import BoundingBoxArray
 from ..srv import AdjustObject, GetObjectPose, GetSpotPose, Manipulate
 from . import messages
 from .validation import InputRejected, check_camera_info, check_image
