@@ -28,6 +28,13 @@ add_service_files(
 )
 generate_messages(DEPENDENCIES std_msgs geometry_msgs pcl_msgs)
 
+# The workspace's setup puts the package's venv (beside its real sources, which this workspace may
+# reach through links) first on PATH: sourcing devel/setup.bash is then enough to run every node.
+get_filename_component(SMN_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/package.xml" REALPATH)
+get_filename_component(SMN_SOURCE_DIR "${SMN_SOURCE_DIR}" DIRECTORY)
+set(SMN_VENV "${SMN_SOURCE_DIR}/.venv")
+catkin_add_env_hooks(50.semantic_map_navigation_venv SHELLS sh DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/env-hooks")
+
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs pcl_msgs)
 
 file(GLOB launch_files "${CMAKE_CURRENT_SOURCE_DIR}/launch/*.launch")

@@ -62,7 +62,7 @@ done
 for link in "$package_dir"/*; do  # entries the repository no longer has
   if [ -L "$link" ] && [ ! -e "$link" ]; then rm "$link"; fi
 done
-build_inputs=(CMakeLists.txt package.xml setup.py msg/*.msg srv/*.srv)
+build_inputs=(CMakeLists.txt package.xml setup.py msg/*.msg srv/*.srv env-hooks/*)
 if ! stamp_ok catkin "${build_inputs[@]}" || [ ! -f .ws/devel/setup.bash ]; then
   echo "setup.sh: building the catkin workspace"
   (

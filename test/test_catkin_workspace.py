@@ -1,0 +1,32 @@
+"""The package added to another catkin workspace, as a lab adds it: linked into its src, built there
+with catkin_make by Debian's python3, and, after only `source devel/setup.bash` (no venv, no
+with_env.sh), a rostest of nodes that import torch passes."""
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.skipif(shutil.which("catkin_make") is None, reason="catkin is not installed")
+
+
+def clean_environment(tmp_path):
+    """What a fresh shell of a lab's machine has: no venv, no ROS variables."""
+    return {"HOME": os.environ.get("HOME", str(tmp_path)), "PATH": "/usr/bin:/bin", "LANG": "C.UTF-8",
+            "ROS_HOME": str(tmp_path / "ros_home")}
+
+
+def test_a_labs_workspace_builds_the_package_and_runs_its_rostest(tmp_path):
+    workspace = tmp_path / "lab_ws"
+    (workspace / "src").mkdir(parents=True)
+    (workspace / "src" / "semantic_map_navigation").symlink_to(ROOT)
+    env = clean_environment(tmp_path)
+    build = subprocess.run(["catkin_make"], cwd=workspace, env=env, capture_output=True, text=True, timeout=600)
+    assert build.returncode == 0, build.stdout[-3000:] + build.stderr[-3000:]
+    run = subprocess.run(["bash", "-c", "source devel/setup.bash && rostest semantic_map_navigation node_parameters.test"],
+                         cwd=workspace, env=env, capture_output=True, text=True, timeout=600)
+    output = run.stdout + run.stderr
+    assert run.returncode == 0, output[-4000:]
+    assert "FAILURES: 0" in output and "ERRORS: 0" in output
