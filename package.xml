@@ -52,6 +52,11 @@
   <exec_depend>graphviz</exec_depend>
   <!-- X11's rgb.txt (Debian package x11-common): EusLisp's colour names, for the Python scene reader -->
   <exec_depend>x11-common</exec_depend>
+  <!-- the robot's URDF published from /joint_states, and the tools to look at it all -->
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>tf2_tools</exec_depend>
+  <exec_depend>image_view</exec_depend>
   <!-- pip-only (no Debian package): installed into the venv by setup.sh from config/pip-requirements.txt -->
   <exec_depend>python3-open3d-pip</exec_depend>
   <exec_depend>python3-torch</exec_depend>
@@ -63,4 +68,6 @@
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <!-- rviz started headless in test/rviz.test -->
+  <test_depend>xvfb</test_depend>
 </package>

@@ -18,7 +18,10 @@
   <arg name="odometry_drift" default="$(arg noise)"/>
   <arg name="localisation_error" default="$(arg noise)"/>
   <arg name="stamp_jitter" default="$(eval 0.004 if noise else 0.0)" doc="s of random offset of the depth stamp"/>
-  <arg name="rviz" default="false"/>
+  <arg name="rviz" default="false" doc="rviz with config/sim.rviz: the room, the robot, TF, the map, the cloud, the image"/>
+  <arg name="robot_state_publisher" default="true"
+       doc="the robot's URDF (scripts/robot_urdf, from its profile) as robot_description, and robot_state_publisher
+            making the head's TF from /joint_states; false: the simulator publishes that TF itself"/>
 
   <param name="/use_sim_time" value="true"/>
   <node name="sim" pkg="semantic_map_navigation" type="sim_node" output="screen" required="true">
@@ -36,6 +39,11 @@
     <param name="odometry_drift" value="$(arg odometry_drift)"/>
     <param name="localisation_error" value="$(arg localisation_error)"/>
     <param name="stamp_jitter" value="$(arg stamp_jitter)"/>
+    <param name="publish_head_tf" value="$(eval not robot_state_publisher)"/>
   </node>
+  <group if="$(arg robot_state_publisher)">
+    <param name="robot_description" command="$(find semantic_map_navigation)/scripts/robot_urdf $(arg robot)"/>
+    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
+  </group>
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find semantic_map_navigation)/config/sim.rviz"/>
 </launch>
