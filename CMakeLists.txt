@@ -37,6 +37,14 @@ catkin_add_env_hooks(50.semantic_map_navigation_venv SHELLS sh DIRECTORY "${CMAK
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs pcl_msgs)
 
+# Install space: the nodes and tools as they are (their `#!/usr/bin/env python3` finds the package's
+# venv through the environment hook, which installs too), and the data they find through the
+# package's share directory (package_paths.py).
+file(GLOB node_scripts "${CMAKE_CURRENT_SOURCE_DIR}/scripts/*")
+install(PROGRAMS ${node_scripts} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch config worlds models euslisp_compat DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
+        PATTERN "__pycache__" EXCLUDE)
+
 file(GLOB launch_files "${CMAKE_CURRENT_SOURCE_DIR}/launch/*.launch")
 foreach(launch_file ${launch_files})
   roslaunch_add_file_check(${launch_file})

@@ -9,6 +9,7 @@ import yaml
 from scipy.spatial.transform import Rotation
 
 from .geometry import Pose
+from .package_paths import data_path
 
 FRAME_KEYS = ("map", "odom", "base", "base_link", "head_pan", "head_tilt", "camera", "optical")
 LINK_KEYS = ("base_link", "head_pan", "head_tilt", "camera")
@@ -155,7 +156,7 @@ def profile_from_dict(data, source="<memory>"):
 
 
 def profiles_dir():
-    return os.path.join(os.path.dirname(__file__), "..", "..", "config", "robots")
+    return str(data_path("config", "robots"))
 
 
 def load_profile(name_or_path):

@@ -11,11 +11,12 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
+from ..package_paths import data_path
 from . import coords as geo
 from .interpreter import Interpreter, truthy
 from .sexpr import EusLispError, NIL, symbol
 
-DUMP_SCRIPT = Path(__file__).resolve().parents[3] / "euslisp_compat" / "dump_scene.l"
+DUMP_SCRIPT = data_path("euslisp_compat", "dump_scene.l")
 PROPERTY_KEYS = (":semantic-class", ":spot-object", ":smn-parent", ":smn-movable", ":smn-name")
 SCENE_PROPERTY_KEYS = (":smn-world",)
 

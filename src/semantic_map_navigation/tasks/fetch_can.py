@@ -1,9 +1,9 @@
 """The fetch-can demo as one function on the simulator: the benchmark's and the unit tests' entry."""
 import logging
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from ..coverage import coverage_waypoints
+from ..package_paths import data_path
 from ..localisation.completion import class_shapes
 from ..localisation.pipeline import Localiser
 from ..semantic_map.perception import Perception
@@ -17,7 +17,7 @@ from .planner import Planner
 from .sim_robot import SimRobot
 
 LOG = logging.getLogger(__name__)
-TASKS_DIR = Path(__file__).resolve().parents[3] / "config" / "tasks"
+TASKS_DIR = data_path("config", "tasks")
 CAN, TABLE = "georgia-coffee-can", "room73b2-karimoku-table"
 
 
