@@ -14,9 +14,11 @@ from . import params
 
 
 class LazyTransport:
-    def __init__(self):
-        self.always_subscribe = params.optional("~always_subscribe", False, boolean)
-        self.vital_timeout = params.optional("~vital_timeout", 5.0, non_negative_float)
+    def __init__(self, always_subscribe=False, vital_timeout=5.0):
+        """The node's defaults for ~always_subscribe (a node that keeps state, like the semantic map,
+        must see every frame whoever listens to it) and ~vital_timeout."""
+        self.always_subscribe = params.optional("~always_subscribe", always_subscribe, boolean)
+        self.vital_timeout = params.optional("~vital_timeout", vital_timeout, non_negative_float)
         self._lock = threading.RLock()
         self._publishers = []
         self._subscribed = False
