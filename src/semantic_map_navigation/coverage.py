@@ -3,8 +3,17 @@ import numpy as np
 
 from .sim.grid import occupancy_grid
 
+# The lattices the package moves around on: evaluate_fcn's 0.7 m, the acquisition's and the
+# fetch-can look-around's 1.0 m.  A rearranged world must offer a waypoint on each (rearrange.py).
+COVERAGE_STEPS = (0.7, 1.0)
+MARGIN = 0.15  # m of clearance beyond the robot's radius that a waypoint keeps from furniture
 
-def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=0.15, seed=0):
+
+class NoWaypoint(ValueError):
+    """The robot can reach no point of the lattice from its start."""
+
+
+def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=MARGIN, seed=0):
     """Reachable free points on a `step` lattice, visited nearest-first from the robot's start,
     each facing the centre of the room so the head sweep sees furniture rather than walls."""
     grid = occupancy_grid(world)
@@ -17,7 +26,7 @@ def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=0.15, seed=0):
     ok[ok] = reachable[cells[ok][:, 0], cells[ok][:, 1]]
     points = candidates[ok]
     if len(points) == 0:
-        raise ValueError(f"{world.source}: no reachable waypoint on a {step} m lattice")
+        raise NoWaypoint(f"{world.source}: no reachable waypoint on a {step} m lattice")
     rng = np.random.default_rng(seed)
     points = points + rng.uniform(-0.1 * step, 0.1 * step, points.shape)
     cells = grid.cell_of(points)

@@ -10,6 +10,7 @@ import numpy as np
 
 from .footprint import object_rectangle, part_rectangles, rectangles_overlap, swing_rectangles
 from .geometry import Pose, wrap_angle
+from .coverage import COVERAGE_STEPS, NoWaypoint, coverage_waypoints
 from .sim.grid import occupancy_grid
 
 
@@ -59,6 +60,11 @@ def validity_problems(world, robot_radius=0.35, clearance=0.1):
     reachable = grid.reachable_from(world.robot_start.position[:2], robot_radius)
     if not reachable.any():
         problems.append("the robot's start pose is blocked")
+    for step in COVERAGE_STEPS:  # the moving around of an acquisition or an evaluation must work here
+        try:
+            coverage_waypoints(world, step, robot_radius)
+        except NoWaypoint:
+            problems.append(f"the robot reaches no waypoint of the {step} m coverage lattice from its start")
     for spot in world.spots:
         xy = world.spot_pose(spot.name).position[:2]
         cell = grid.cell_of(xy)
