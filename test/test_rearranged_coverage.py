@@ -25,3 +25,20 @@ def test_a_start_with_room_for_the_robot_but_not_for_a_waypoint_is_no_valid_layo
     problems = validity_problems(pocket)
     assert "the robot's start pose is blocked" not in problems
     assert "the robot reaches no waypoint of the 0.7 m coverage lattice from its start" in problems
+
+
+def test_evaluate_fcn_grades_several_worlds_and_cameras_in_one_table(root):
+    import subprocess
+    from pathlib import Path
+    root = Path(root)
+    out = subprocess.run(["rosrun", "semantic_map_navigation", "evaluate_fcn",
+                          str(root / "models" / "compact_room73b2.pt"), "--sim-world",
+                          str(root / "worlds" / "room73b2.yaml"), str(root / "worlds" / "room73b2_rearranged.yaml"),
+                          "--robot", "pr2", "hrp2", "--frames", "1", "--width", "80", "--height", "60"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    rows = [line for line in out.stdout.splitlines() if line.startswith("| room73b2") or line.startswith("| all")]
+    assert [r.split(" | ")[0:2] for r in rows] == [["| room73b2.yaml", "pr2"], ["| room73b2.yaml", "hrp2"],
+                                                   ["| room73b2_rearranged.yaml", "pr2"],
+                                                   ["| room73b2_rearranged.yaml", "hrp2"], ["| all", "all"]]
+    assert "| world | camera | frames | mean IU | background | refrigerator | table | drawer | door |" in out.stdout
