@@ -65,10 +65,13 @@ class SimTopicsTest(unittest.TestCase):
             self.assertAlmostEqual(self.sim_rate(msgs), self.camera_rate, delta=0.2 * self.camera_rate, msg=name)
 
     def test_sizes_and_encodings(self):
-        rgb, depth, label = (self.topics[n].messages[-1] for n in ("rgb", "depth", "label"))
+        rgb, label = (self.topics[n].messages[-1] for n in ("rgb", "label"))
+        # a depth image and the cloud of the same frame (the recorders keep recording meanwhile)
+        clouds = {m.header.stamp: m for m in list(self.topics["cloud"].messages)}
+        depth = next(m for m in reversed(list(self.topics["depth"].messages)) if m.header.stamp in clouds)
+        cloud = clouds[depth.header.stamp]
         for msg, encoding in ((rgb, "bgr8"), (depth, "32FC1"), (label, "mono8")):
             self.assertEqual((msg.width, msg.height, msg.encoding), (self.width, self.height, encoding))
-        cloud = self.topics["cloud"].messages[-1]
         self.assertEqual((cloud.width, cloud.height), (self.width, self.height))
         points = messages.cloud_xyz_from_msg(cloud)
         depth_image = messages.image_from_msg(depth)
