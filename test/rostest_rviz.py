@@ -35,9 +35,14 @@ class RvizTest(unittest.TestCase):
         while rospy.get_time() < deadline and not self.node_up("/rviz"):
             rospy.sleep(0.5)
         self.assertTrue(self.node_up("/rviz"), "rviz did not come up under Xvfb")
-        _, subscribers, _ = rosgraph.Master("/rviz_test").getSystemState()
-        topics = {topic for topic, nodes in subscribers if "/rviz" in nodes}
-        self.assertIn("/tf", topics)
+
+        def rviz_topics():
+            _, subscribers, _ = rosgraph.Master("/rviz_test").getSystemState()
+            return {topic for topic, nodes in subscribers if "/rviz" in nodes}
+        deadline = rospy.get_time() + 30.0  # rviz registers first, then loads its displays
+        while rospy.get_time() < deadline and "/tf" not in rviz_topics():
+            rospy.sleep(0.5)
+        self.assertIn("/tf", rviz_topics())
         rospy.sleep(10.0)
         self.assertTrue(self.node_up("/rviz"), "rviz died")
 

@@ -39,9 +39,32 @@ def errors(result, truth, symmetric=False):
     return distance, (min(yaw, 180.0 - yaw) if symmetric else yaw)
 
 
+# the views the tests take: (object, robot, bearing in deg, distance in m)
+VIEWS = [(FRIDGE, robot, bearing, 1.6) for robot in ("pr2", "hrp2") for bearing in (0.0, 35.0, -30.0)] + \
+    [(FRIDGE, "pr2", 50.0, 1.7), (TABLE, "pr2", 10.0, 1.6)]
+
+
+def sees(world, name, robot, bearing, distance):
+    """Whether that view shows the object (nothing stands between it and the camera)."""
+    points, _ = view(world, robot, name, np.radians(bearing), distance, np.random.default_rng(0))
+    obj = world.object(name)
+    local = world.object_pose(name).inverse().transform_points(points[np.all(np.isfinite(points), axis=1)])
+    inside = np.all((local >= obj.box_min - 0.03) & (local <= obj.box_max + 0.03), axis=1)
+    return int(inside.sum()) >= 500
+
+
 @pytest.fixture(scope="module")
 def worlds(room):
-    return [room] + [rearrange(room, seed, RearrangeOptions()) for seed in (2001, 2002)]
+    """The annotated room and the first two rearrangements from seed 2001 on in which every view
+    the tests take shows its object (in some layouts furniture stands in the line of sight)."""
+    chosen = []
+    for seed in range(2001, 2041):
+        world = rearrange(room, seed, RearrangeOptions())
+        if all(sees(world, *v) for v in VIEWS):
+            chosen.append(world)
+        if len(chosen) == 2:
+            return [room] + chosen
+    raise AssertionError("fewer than two rearrangements with every view clear among seeds 2001-2040")
 
 
 @pytest.mark.parametrize("robot", ["pr2", "hrp2"])
