@@ -68,6 +68,6 @@
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <!-- rviz started headless in test/rviz.test -->
+  <!-- rviz started headless in test/rviz_config.test -->
   <test_depend>xvfb</test_depend>
 </package>
