@@ -13,6 +13,7 @@ Distances are computed in float32, as PCL computes them.  Sizes count points and
 [min_size, max_size] are dropped whole, as PCL drops them.
 """
 import numpy as np
+from scipy.cluster.hierarchy import DisjointSet
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
@@ -110,28 +111,6 @@ def _all_representatives_linked(reps, first, second, limit):
     return linked
 
 
-class _UnionFind:
-    def __init__(self, labels):
-        self.parent = {}
-        self.labels = labels
-
-    def find(self, label):
-        root = label
-        while self.parent.get(root, root) != root:
-            root = self.parent[root]
-        while self.parent.get(label, label) != root:
-            self.parent[label], label = root, self.parent[label]
-        return root
-
-    def union(self, a, b):
-        ra, rb = self.find(a), self.find(b)
-        if ra != rb:
-            self.parent[max(ra, rb)] = min(ra, rb)
-
-    def same(self, cell_a, cell_b):
-        return self.find(self.labels[cell_a]) == self.find(self.labels[cell_b])
-
-
 def _near(points, other, tolerance):
     """The rows of `points` within the tolerance of the box around `other`."""
     low, high = other.min(axis=0) - tolerance, other.max(axis=0) + tolerance
@@ -185,16 +164,16 @@ def grid_clusters(points, tolerance=0.1, min_size=10, max_size=25000):
         _, labels = connected_components(graph, directed=False)
 
     # the rest exactly, skipping pairs an earlier link already joined
-    unions = _UnionFind(labels)
+    unions = DisjointSet(range(labels.max() + 1))
     rest_first = np.r_[first[~linked], far_first[~far_linked]]
     rest_second = np.r_[second[~linked], far_second[~far_linked]]
     undecided = labels[rest_first] != labels[rest_second]
     for cell_a, cell_b in zip(rest_first[undecided], rest_second[undecided]):
-        if unions.same(cell_a, cell_b):
+        if unions.connected(labels[cell_a], labels[cell_b]):
             continue
         if _exactly_linked(points[cells.members(cell_a)], points[cells.members(cell_b)], tolerance, limit):
-            unions.union(labels[cell_a], labels[cell_b])
-    roots = np.array([unions.find(label) for label in range(labels.max() + 1)])
+            unions.merge(labels[cell_a], labels[cell_b])
+    roots = np.array([unions[label] for label in range(labels.max() + 1)])
     point_cluster = roots[labels][cells.of_point]
 
     order = np.argsort(point_cluster, kind="stable")

@@ -10,6 +10,14 @@ def confusion_histogram(truth, prediction, class_count):
     return np.bincount(index, minlength=class_count ** 2).reshape(class_count, class_count)
 
 
+def class_iu(histogram):
+    """Each class's intersection over union (NaN for a class in neither truth nor prediction)."""
+    histogram = np.asarray(histogram, dtype=np.float64)
+    diagonal = np.diag(histogram)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return diagonal / (histogram.sum(axis=1) + histogram.sum(axis=0) - diagonal)
+
+
 def label_accuracy_score(histogram):
     """acc, acc_cls, mean_iu, fwavacc exactly as fcn.utils.label_accuracy_score."""
     histogram = np.asarray(histogram, dtype=np.float64)
@@ -17,7 +25,7 @@ def label_accuracy_score(histogram):
     with np.errstate(divide="ignore", invalid="ignore"):
         acc = diagonal.sum() / histogram.sum()
         acc_cls = np.nanmean(diagonal / histogram.sum(axis=1))
-        iu = diagonal / (histogram.sum(axis=1) + histogram.sum(axis=0) - diagonal)
+        iu = class_iu(histogram)
         mean_iu = np.nanmean(iu)
         freq = histogram.sum(axis=1) / histogram.sum()
         fwavacc = (freq[freq > 0] * iu[freq > 0]).sum()

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .metrics import confusion_histogram, label_accuracy_score
+from .metrics import class_iu, confusion_histogram, label_accuracy_score
 
 
 @dataclass
@@ -36,12 +36,6 @@ def grade(segmenter, world_path, robot, count, width, height, seed, scale=1.0, p
     for bgr, labels in (progress(frames, total=count) if progress else frames):
         histogram += confusion_histogram(labels, segmenter.predict(bgr, scale), n)
     return histogram
-
-
-def class_iu(histogram):
-    diagonal = np.diag(histogram).astype(float)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return diagonal / (histogram.sum(0) + histogram.sum(1) - diagonal)
 
 
 def iu_table(results, class_names):

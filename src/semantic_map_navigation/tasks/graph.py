@@ -160,17 +160,15 @@ class _GraphBuilder:
             return self.plans[state]
         start = self.node_for(state)
         try:
-            plan = self.planner.plan(self.problem, state)
+            plan, states = self.planner.plan_with_states(self.problem, state)
         except PlanningFailed as error:
             start.dead_end = str(error)
             self.plans[state] = []
             return []
-        steps, current = [], state
-        for name, args in plan:
-            after = self.task.apply(current, name, args)
-            self.add_arc(self.node_for(current), self.node_for(after), (name, tuple(args)), "success")
-            steps.append((current, (name, tuple(args))))
-            current = after
+        steps = []
+        for (name, args), before, after in zip(plan, states, states[1:]):
+            self.add_arc(self.node_for(before), self.node_for(after), (name, tuple(args)), "success")
+            steps.append((before, (name, tuple(args))))
         self.plans[state] = steps
         return steps
 

@@ -71,13 +71,18 @@ class Planner:
 
     def plan(self, problem, state=None):
         """[(action, (args...))] from `state` (default: the problem's init) to its goal."""
+        return self.plan_with_states(problem, state)[0]
+
+    def plan_with_states(self, problem, state=None):
+        """The plan and the states it passes through (the start first, the goal last), as UP's
+        simulator replays it: a plan that does not replay to the goal is refused."""
         from unified_planning.engines import PlanGenerationResultStatus
         from unified_planning.shortcuts import OneshotPlanner
 
         task = self.task(problem)
         state = problem.init if state is None else frozenset(state)
         if task.goal_holds(state):
-            return []
+            return [], [state]
         up_problem = task.up_problem(state)
         if any(environment().simplifier.simplify(goal).is_false() for goal in up_problem.goals):
             raise PlanningFailed(f"{problem.source}: unsolvable: the goal simplifies to false")
@@ -89,19 +94,20 @@ class Planner:
         if result.status not in solved or result.plan is None:
             raise PlanningFailed(f"{problem.source}: no plan to the goal ({result.status.name.lower()})")
         plan = [(step.action.name, tuple(str(p) for p in step.actual_parameters)) for step in result.plan.actions]
-        self._check(task, problem, state, plan)
-        return plan
+        return plan, self._replay(task, problem, state, plan)
 
     @staticmethod
-    def _check(task, problem, state, plan):
-        """Each step applies and the last state is a goal, in the simulator the graph is built with."""
+    def _replay(task, problem, state, plan):
+        """The states of the plan; each step must apply and the last state be a goal."""
+        states = [state]
         for name, args in plan:
-            after = task.apply(state, name, args)
+            after = task.apply(states[-1], name, args)
             if after is None:
                 raise PlanningFailed(f"{problem.source}: plan step ({name} {' '.join(args)}) is not applicable")
-            state = after
-        if not task.goal_holds(state):
+            states.append(after)
+        if not task.goal_holds(states[-1]):
             raise PlanningFailed(f"{problem.source}: the plan does not reach the goal")
+        return states
 
 
 __all__ = ["DEFAULT_PLANNER", "ENGINES", "PddlError", "Planner", "PlanningFailed", "planner_kind"]

@@ -22,7 +22,7 @@ import re
 from dataclasses import dataclass
 from typing import List, Optional
 
-from ..euslisp_compat.interpreter import Interpreter, LispClass, truthy
+from ..euslisp_compat.interpreter import Interpreter, LispClass, split_keywords, truthy
 from ..euslisp_compat.sexpr import NIL, T, EusLispError, Symbol, read_text, symbol
 from .pddl_model import (Action, Domain, PddlError, Problem, complete_types, default_failed_nodes,
                          promote_undeclared_constants, typed_list, validate)
@@ -205,15 +205,8 @@ class RoseusTaskReader(Interpreter):
     def _functions(self):
         def planning(function):
             def call(args):
-                positional, keywords = [], {}
-                i = 0
-                while i < len(args):
-                    if isinstance(args[i], Symbol) and args[i].is_keyword and i + 1 < len(args):
-                        keywords[str(args[i])] = args[i + 1]
-                        i += 2
-                    else:
-                        positional.append(args[i])
-                        i += 1
+                positional, keywords = split_keywords(args, function)
+                keywords = {str(k): v for k, v in keywords.items()}
                 domain, problem, failed = keywords.get(":domain"), keywords.get(":problem"), keywords.get(":failed-nodes")
                 if function == "solve-pddl-planning" and len(positional) >= 2:
                     domain, problem = positional[0], positional[1]
