@@ -103,6 +103,14 @@ def main():
             print(f"{robot:5} {mode:9} {labels:6} | {'ok' if original['ok'] else 'FAILED':8} | "
                   f"{len(ok):2d}/{len(moved):2d} = {100.0 * len(ok) / max(len(moved), 1):5.1f}%    {sim:>10} | "
                   f"{spot:33} | " + ", ".join(f"{k} {v}" for k, v in ends.most_common()))
+    print("\nfailed rearranged runs (seed: the action it ended at):")
+    for robot in args.robots:
+        for mode, labels in configs:
+            if mode == "geometric":
+                continue
+            failed = [r for r in rows if (r["robot"], r["mode"], r["labels"]) == (robot, mode, labels)
+                      and r["seed"] is not None and not r["ok"]]
+            print(f"  {robot:5} {mode:9} {labels:6}: " + (", ".join(f"{r['seed']}: {r['ended_at']}" for r in failed) or "none"))
     geometric = [r for r in rows if r["mode"] == "geometric" and r["seed"] is not None]
     far = [r for r in geometric if r["moved"] > 0.10]
     print(f"\ngeometric baseline: fridge spot moved > 10 cm in {len(far)} of {len(geometric)} runs; "

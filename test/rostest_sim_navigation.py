@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""rostest: move_base reaches a spot within tolerance, aborts an unreachable goal; the head moves the camera."""
+"""rostest: move_base reaches a spot within tolerance, aborts an unreachable goal; the head moves the
+camera; the package's action client follows goals that end at once without losing one."""
+import logging
 import sys
 import unittest
 
@@ -14,6 +16,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.ros import messages
+from semantic_map_navigation.ros.action_goal import PolledActionClient
 from semantic_map_navigation.world import load_world
 
 
@@ -74,6 +77,33 @@ class SimNavigationTest(unittest.TestCase):
         self.assertEqual(states[-1].get_state(), GoalStatus.SUCCEEDED, states[-1].get_goal_status_text())
         for client in states[:-1]:
             self.assertIn(client.get_state(), (GoalStatus.PREEMPTED, GoalStatus.RECALLED))
+
+    def test_5_goals_that_end_at_once_are_followed_to_their_end(self):
+        """move_base refusing a blocked goal answers before send_goal has returned; SimpleActionClient
+        then logs "Got a transition callback on a goal handle that we're not tracking"."""
+        class Errors(logging.Handler):
+            def __init__(self):
+                super().__init__(logging.ERROR)
+                self.lines = []
+
+            def emit(self, record):
+                self.lines.append(record.getMessage())
+        errors = Errors()
+        logging.getLogger("rosout").addHandler(errors)
+        try:
+            client = PolledActionClient("move_base", MoveBaseAction)
+            self.assertTrue(client.wait_for_server(rospy.Duration(5.0)))
+            inside_fridge = self.world.object_pose("room73b2-hitachi-fiesta-refrigerator")
+            for _ in range(30):
+                goal = MoveBaseGoal()
+                goal.target_pose.header = messages.header(self.world.frame_id, rospy.get_time())
+                goal.target_pose.pose = messages.pose_to_msg(inside_fridge)
+                client.send_goal(goal)
+                self.assertTrue(client.wait_for_result(rospy.Duration(10.0)), "no result in time")
+                self.assertEqual(client.get_state(), GoalStatus.ABORTED, client.get_goal_status_text())
+        finally:
+            logging.getLogger("rosout").removeHandler(errors)
+        self.assertEqual([line for line in errors.lines if "not tracking" in line], [])
 
     def test_4_head_command_moves_camera_frame(self):
         frames = self.profile.frames

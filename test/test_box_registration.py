@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from semantic_map_navigation.camera_geometry import depth_to_points
-from semantic_map_navigation.geometry import Pose, wrap_angle
-from semantic_map_navigation.localisation.box_registration import register_box, shape_boxes
+from semantic_map_navigation.geometry import Pose, turned_about, wrap_angle
+from semantic_map_navigation.localisation.box_registration import facing_evidence, register_box, shape_boxes
 from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.sim.render import Renderer
@@ -107,6 +107,62 @@ def test_the_table_top_is_registered_modulo_its_symmetry(worlds):
         assert distance <= 0.02 and yaw <= 2.0, (world.name, distance, yaw)
 
 
+@pytest.mark.parametrize("name, bearing_deg, dx, dy, dyaw", [
+    (TABLE, 10.0, 0.3, -0.25, 88.0), (TABLE, -20.0, -0.2, 0.35, 62.0),
+    (FRIDGE, 35.0, 0.25, 0.2, 92.0), (FRIDGE, -30.0, -0.3, 0.1, -75.0)])
+def test_a_search_finds_an_estimate_turned_and_moved_beyond_the_icp(worlds, name, bearing_deg, dx, dy, dyaw):
+    """The estimates a failed approach leaves (its axis 60-90 deg off and 0.3-0.4 m away): the search
+    recovers them to the same 2 cm and 2 deg (the axis: which way the object faces stays the front
+    features' to tell); for the table, the plain registration does not."""
+    rng = np.random.default_rng(int(abs(dyaw)))
+    recovered_by_plain = 0
+    for world in worlds[1:]:
+        truth = world.object_pose(name)
+        points, viewpoint = view(world, "pr2", name, np.radians(bearing_deg), 1.6, rng)
+        estimate = off(truth, dx, dy, dyaw)
+        plain = register_box(points, world.object(name), estimate, viewpoint)
+        recovered_by_plain += plain.pose is not None and max(np.array(errors(plain, truth, True)) / (0.02, 2.0)) <= 1.0
+        result = register_box(points, world.object(name), estimate, viewpoint, search=True)
+        assert result.pose is not None, result.reason
+        # the shape is the same turned by 180 deg about its centre (the fridge's origin is off it)
+        lows, highs = shape_boxes(world.object(name))
+        flipped = turned_about(truth, (lows.min(axis=0)[:2] + highs.max(axis=0)[:2]) / 2.0, np.pi)
+        distance, yaw = min(errors(result, truth), errors(result, flipped))
+        assert distance <= 0.02 and yaw <= 2.0, (world.name, distance, yaw)
+    if name == TABLE:  # not near-square: the plain registration tries its own axis only
+        assert recovered_by_plain == 0
+
+
+def test_a_search_where_nothing_stands_is_a_clear_failure(room):
+    truth = room.object_pose(FRIDGE)
+    points, viewpoint = view(room, "pr2", FRIDGE, 0.0, 1.6, np.random.default_rng(2))
+    nowhere = truth.compose(Pose.from_xyz_yaw(1.3, 0.0, 0.0, 0.5))
+    result = register_box(points, room.object(FRIDGE), nowhere, viewpoint, search=True)
+    assert result.pose is None and result.reason
+
+
+def test_the_handle_tells_which_way_the_fridge_faces_from_either_side_of_the_estimate(worlds):
+    rng = np.random.default_rng(4)
+    for world in worlds[1:]:
+        truth = world.object_pose(FRIDGE)
+        points, _ = view(world, "pr2", FRIDGE, np.radians(20.0), 1.4, rng)
+        fridge = world.object(FRIDGE)
+        centre = (shape_boxes(fridge)[0].min(axis=0)[:2] + shape_boxes(fridge)[1].max(axis=0)[:2]) / 2.0
+        backwards = turned_about(truth, centre, np.pi)  # its +x now the back, which the camera does not see
+        assert facing_evidence(points, fridge, truth) == 1
+        assert facing_evidence(points, fridge, backwards) == -1
+        # from behind (where the room leaves a view of it), its back shows plain where the other
+        # side of the estimate has its handle
+        if sees(world, FRIDGE, "pr2", 180.0, 1.6):
+            behind, _ = view(world, "pr2", FRIDGE, np.radians(180.0), 1.6, rng)
+            assert facing_evidence(behind, fridge, truth) == 1
+            assert facing_evidence(behind, fridge, backwards) == -1
+        # where neither face is in view, nothing is decided
+        elsewhere, _ = view(world, "pr2", TABLE, 0.0, 1.6, rng)
+        assert facing_evidence(elsewhere[np.linalg.norm(elsewhere[:, :2] - truth.position[:2], axis=1) > 1.0],
+                               fridge, truth) == 0
+
+
 def test_an_object_that_is_not_there_is_a_clear_failure(room):
     rng = np.random.default_rng(11)
     truth = room.object_pose(FRIDGE)
@@ -135,3 +191,18 @@ def test_a_closed_cabinet_is_its_envelope_and_an_open_door_is_left_out(room):
     assert len(lows) > 1 and highs[:, 0].max() <= 0.3 + 1e-9  # an open frame now, without its door
     lows, highs = shape_boxes(room.object(TABLE))
     np.testing.assert_allclose(lows, [[-0.4, -0.625, 0.67]])  # the top; the thin legs are too small
+
+
+def test_a_front_seen_with_a_pose_a_little_off_is_still_a_front(worlds):
+    """Regression (tuning layout 1022, the humanoid): with the registered pose 1.5 cm and 2 deg off,
+    the window around the thin handle holds more of the plain face beside it than of the handle;
+    a majority rule called the front a back and turned a right estimate around."""
+    from semantic_map_navigation.localisation.box_registration import front_evidence
+    for world in worlds[1:]:
+        truth = world.object_pose(FRIDGE)
+        for bearing in (0.0, 30.0):
+            points, _ = view(world, "pr2", FRIDGE, np.radians(bearing), 1.0, np.random.default_rng(1))
+            for dy in (-0.015, 0.015):
+                for dyaw in (-2.0, 2.0):
+                    estimate = truth.compose(Pose.from_xyz_yaw(0.0, dy, 0.0, np.radians(dyaw)))
+                    assert front_evidence(points, world.object(FRIDGE), estimate) == 1, (world.name, bearing, dy, dyaw)

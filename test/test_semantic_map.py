@@ -295,3 +295,41 @@ def test_trying_the_other_side_of_a_blocked_spot_decides_no_facing(world):
     moved = np.degrees(np.arctan2(np.sin(semantic_map.object_pose(FRIDGE).yaw - before.yaw),
                                   np.cos(semantic_map.object_pose(FRIDGE).yaw - before.yaw)))
     assert moved > 0.0, f"the estimate turned {moved:.1f} deg, away from the detection"
+
+
+@pytest.mark.parametrize("search", [False, True])
+def test_an_estimate_turned_90_deg_whose_spots_are_blocked_is_searched_and_approached(world, search):
+    """Regression (tuning layout 1033): after a look-around, the table was estimated turned 91 deg
+    and 0.5 m off, which put its spot and its twin in a wall; every approach failed.  The search
+    finds it (where it was seen from, 0.8 m away, shows a corner that fits several poses alike:
+    a look place farther off tells), and the robot ends within the manipulation tolerance of the
+    real spot (either side: the table is symmetric)."""
+    from semantic_map_navigation.coverage import coverage_waypoints
+    from semantic_map_navigation.localisation.pipeline import Localiser
+    from semantic_map_navigation.rearrange import rearrange
+    from semantic_map_navigation.semantic_map.perception import Perception
+    from semantic_map_navigation.sim.manipulation import ManipulationTolerance
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions, FetchOptions
+    from semantic_map_navigation.tasks.sim_robot import SimRobot
+    real = rearrange(world, 1033)
+    real.robot_start = Pose.from_xyz_yaw(4.5, -0.04, 0.0, -1.27)  # where the look-around had found it
+    estimate = world.copy()
+    estimate.object(TABLE).pose = Pose.from_xyz_yaw(5.23, -1.06, 0.0, np.radians(73.0))
+    semantic_map = SemanticMap(estimate)
+    sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
+    perception = Perception(semantic_map, Localiser(class_shapes(world), label_count=len(world.classes)), sim.camera)
+    actions = FetchActions(SimRobot(sim, perception, labels="truth"), semantic_map,
+                           options=FetchOptions(search_shape=search), look_places=coverage_waypoints(world, step=1.0))
+    actions.seen_from[TABLE] = tuple(sim.believed_pose())
+    ok, message = actions.approach_to(TABLE, "table-front-spot", _NeverStop())
+    spot = real.spot_pose("table-front-spot")
+    tolerance = ManipulationTolerance()
+    errors = []
+    for yaw, position in ((spot.yaw, spot.position), (spot.yaw + np.pi, 2 * real.box_centre(TABLE) - spot.position)):
+        errors.append((np.hypot(*(sim.true_pose[:2] - position[:2])),
+                       abs(np.arctan2(np.sin(sim.true_pose[2] - yaw), np.cos(sim.true_pose[2] - yaw)))))
+    at_spot = any(d <= tolerance.xy and a <= tolerance.yaw for d, a in errors)
+    if search:
+        assert ok and at_spot, (message, errors)
+    else:
+        assert not ok and "blocked" in message, message

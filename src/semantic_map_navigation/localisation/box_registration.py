@@ -35,6 +35,17 @@ class RegistrationOptions:
     # estimate's own facing to be taken.
     turn_score_ratio: float = 0.6
     max_points: int = 1500  # subsampled above this, for speed
+    # A search (`register_box(..., search=True)`), for an estimate that may be far off (a spot that
+    # cannot be reached is the sign): fits start from yaws every `search_step` over a half turn, each
+    # also shifted by `search_shift` on a 3 x 3 grid, on points from a disc around the estimate that
+    # holds the object however it is turned and moved; fits are accepted this much farther away.
+    search_step: float = np.pi / 4
+    search_shift: float = 0.25  # m: fits also start this far to each side of the estimate
+    search_max_correction: float = 0.6  # m
+    # Fits scoring within this factor of the best are its rivals; a rival whose centre lies
+    # farther than this from the best's makes the view ambiguous.
+    search_ambiguity: float = 1.1
+    search_agreement: float = 0.1  # m
 
 
 @dataclass
@@ -144,7 +155,47 @@ def _fit(points, lows, highs, options):
     return angle, shift, rms, int(matched.sum()), score
 
 
-def register_box(points, world_object, estimate, viewpoint=None, options=None):
+def _near_box(local, heights, box_min, box_max, options):
+    """Which points (in an object frame, `heights` above the floor) lie around its box."""
+    margin = options.crop_margin
+    return (np.all(local[:, :2] > box_min[:2] - margin, axis=1) & np.all(local[:, :2] < box_max[:2] + margin, axis=1)
+            & (heights > options.floor_clearance) & (local[:, 2] < box_max[2] + margin))
+
+
+def _hypotheses(half, options, search):
+    """(yaw turn about the shape's centre, shift (2,) in the estimate's frame) to start fits from.
+    A box shape is the same turned by 180 degrees, so a half turn covers every axis."""
+    if search:
+        shifts = [np.array([dx, dy]) for dx in (0.0, -options.search_shift, options.search_shift)
+                  for dy in (0.0, -options.search_shift, options.search_shift)]
+        return [(turn, shift) for turn in np.arange(0.0, np.pi - 1e-9, options.search_step) for shift in shifts]
+    hypotheses = [(0.0, np.zeros(2))]
+    if min(half) / max(half) > options.square_ratio:
+        hypotheses.append((np.pi / 2, np.zeros(2)))  # -90 deg fits as +90 does: the envelope is the same turned 180 deg
+    return hypotheses
+
+
+def _pose_of(fit, estimate, centre):
+    """The object's origin pose in the map from a fit (turn, start, angle, shift, ...): moved by
+    `start`, turned by `turn` about the shape's centre, then moved by the inverse of the points'
+    correction, all in the estimate's frame."""
+    turn, start, angle, shift = fit[:4]
+    yaw_local = wrap_angle(turn - angle)
+    origin_turned = start + centre - _rotate(centre[None], turn)[0]  # where the turned frame's origin lies
+    origin = origin_turned + _rotate(-_rotate(shift[None], -angle), turn)[0]
+    pose = estimate.compose(Pose.from_xyz_yaw(origin[0], origin[1], 0.0, yaw_local))
+    return Pose.from_xyz_yaw(pose.position[0], pose.position[1], estimate.position[2], pose.yaw)
+
+
+def _apart(a, b, centre, options):
+    """Do two poses of a shape put its centre farther apart than the search tolerates?  (Their axes
+    may differ: a near-square shape fits turned by 90 degrees almost alike, which the polishing
+    registration decides.)"""
+    at = lambda pose: pose.transform_points(np.r_[centre, 0.0][None])[0, :2]
+    return np.linalg.norm(at(a) - at(b)) > options.search_agreement
+
+
+def register_box(points, world_object, estimate, viewpoint=None, options=None, search=False):
     """Register `world_object`'s shape (its parts) to `points` (N, 3) in the map, starting from
     `estimate` (its origin pose in the map).  Returns a Registration; on failure its pose is None
     and `reason` says why (too few points, a poor fit, or a fit too far from the estimate or
@@ -152,7 +203,8 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None):
 
     A near-square object found turned by 90 degrees could face either way along its new axis (the
     two fit alike); `viewpoint` (x, y of the camera in the map) decides: the robot looks at it from
-    in front, so the front faces the camera."""
+    in front, so the front faces the camera.  `search` tries every axis (see RegistrationOptions)
+    for an estimate that may be turned or moved well beyond what the ICP alone recovers."""
     options = options or RegistrationOptions()
     lows, highs = shape_boxes(world_object)
     box_min, box_max = world_object.box_min.astype(float), world_object.box_max.astype(float)
@@ -160,9 +212,16 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None):
     points = points[np.all(np.isfinite(points), axis=1)]
     local = estimate.inverse().transform_points(points)
     local[:, 2] = points[:, 2] - estimate.position[2]
-    margin = options.crop_margin
-    inside = (np.all(local[:, :2] > box_min[:2] - margin, axis=1) & np.all(local[:, :2] < box_max[:2] + margin, axis=1)
-              & (points[:, 2] > options.floor_clearance) & (local[:, 2] < box_max[2] + margin))
+    envelope_low, envelope_high = lows.min(axis=0)[:2], highs.max(axis=0)[:2]
+    half = (envelope_high - envelope_low) / 2.0
+    centre = (envelope_low + envelope_high) / 2.0
+    if search:  # a disc holding the box whichever way it is turned, and moved as far as the starts go
+        reach = (np.linalg.norm(np.maximum(np.abs(box_min[:2] - centre), np.abs(box_max[:2] - centre)))
+                 + options.crop_margin + options.search_shift)
+        inside = ((np.linalg.norm(local[:, :2] - centre, axis=1) < reach) & (points[:, 2] > options.floor_clearance)
+                  & (local[:, 2] < box_max[2] + options.crop_margin))
+    else:
+        inside = _near_box(local, points[:, 2], box_min, box_max, options)
     chosen = local[inside]
     if len(chosen) > options.max_points:
         chosen = chosen[np.random.default_rng(0).choice(len(chosen), options.max_points, replace=False)]
@@ -171,27 +230,29 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None):
                             f"{len(chosen)} points near the estimate (need {options.min_points})")
     # Turns are about the shape's own centre, about which it is symmetric (not the object's box's,
     # which a handle may stretch).
-    envelope_low, envelope_high = lows.min(axis=0)[:2], highs.max(axis=0)[:2]
-    half = (envelope_high - envelope_low) / 2.0
-    centre = (envelope_low + envelope_high) / 2.0
-    turns = [0.0]
-    if min(half) / max(half) > options.square_ratio:
-        turns.append(np.pi / 2)  # -90 deg fits as +90 does: the envelope is the same turned 180 deg
-    best = None
-    for turn in turns:
-        hypothesis = chosen.copy()  # points in the frame of the object turned by `turn` about its box centre
-        hypothesis[:, :2] = _rotate(chosen[:, :2] - centre, -turn) + centre
-        fit = (turn,) + _fit(hypothesis, lows, highs, options)
-        if best is None or fit[-1] < options.turn_score_ratio * best[-1]:
+    best = unturned = None
+    fits = []
+    for turn, start in _hypotheses(half, options, search):
+        # points in the frame of the object moved by `start` and turned by `turn` about its centre
+        hypothesis = chosen.copy()
+        hypothesis[:, :2] = _rotate(chosen[:, :2] - start - centre, -turn) + centre
+        fit = (turn, start) + _fit(hypothesis, lows, highs, options)
+        fits.append(fit)
+        if turn == 0.0 and (unturned is None or fit[-1] < unturned[-1]):
+            unturned = fit
+        # A turn must fit clearly better than the estimate's own axis, unless the estimate is in
+        # doubt (a search); among turns, the best wins.
+        if best is None or (fit[-1] < best[-1] and (turn == 0.0 or search
+                                                    or fit[-1] < options.turn_score_ratio * unturned[-1])):
             best = fit
-    turn, angle, shift, rms, matched, _ = best
-    # Object frame of the result, in the estimate's frame: turned by `turn` about the box centre,
-    # then moved by the inverse of the points' correction.
-    yaw_local = wrap_angle(turn - angle)
-    origin_turned = centre - _rotate(centre[None], turn)[0]  # where the turned frame's origin lies
-    origin = origin_turned + _rotate(-_rotate(shift[None], -angle), turn)[0]
-    pose = estimate.compose(Pose.from_xyz_yaw(origin[0], origin[1], 0.0, yaw_local))
-    pose = Pose.from_xyz_yaw(pose.position[0], pose.position[1], estimate.position[2], pose.yaw)
+    turn, start, angle, shift, rms, matched, _ = best
+    pose = _pose_of(best, estimate, centre)
+    if search:
+        # A view of part of the object (a corner of the table's top) fits several poses alike:
+        # then it tells nothing, and another view must.
+        rivals = [_pose_of(fit, estimate, centre) for fit in fits if fit[-1] <= options.search_ambiguity * best[-1]]
+        if any(_apart(rival, pose, centre, options) for rival in rivals):
+            return Registration(None, rms, matched, 0.0, 0.0, "several poses fit this view alike (it shows too little of it)")
     if turn != 0.0 and viewpoint is not None:
         towards = np.arctan2(viewpoint[1] - pose.position[1], viewpoint[0] - pose.position[0])
         if abs(wrap_angle(pose.yaw - towards)) > np.pi / 2:
@@ -203,12 +264,26 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None):
         return Registration(None, rms, matched, correction, turned, f"only {matched} points fit its shape")
     if rms > options.max_residual:
         return Registration(None, rms, matched, correction, turned, f"poor fit (RMS {rms * 100:.1f} cm)")
-    if correction > options.max_correction:
+    max_correction = options.search_max_correction if search else options.max_correction
+    if correction > max_correction:
         return Registration(None, rms, matched, correction, turned,
                             f"the best fit lies {correction:.2f} m from the estimate: another object")
-    if matched < options.min_matched_share * len(chosen):
+    if search:  # the share is of the points around the box where it was found, not of the whole disc
+        found = pose.inverse().transform_points(estimate.transform_points(chosen))
+        around = int(np.sum(_near_box(found, chosen[:, 2] + estimate.position[2], box_min, box_max, options)))
+    else:
+        around = len(chosen)
+    if matched < options.min_matched_share * around:
         return Registration(None, rms, matched, correction, turned,
-                            f"its shape explains only {matched} of {len(chosen)} points there")
+                            f"its shape explains only {matched} of {around} points there")
+    if search:  # polished as a plain registration from where it was found, on the points around it
+        polished = register_box(points, world_object, pose, viewpoint, options)
+        if polished.pose is None:
+            return polished
+        moved_centre = polished.pose.transform_points(np.r_[centre, 0.0][None])[0, :2]
+        correction = float(np.linalg.norm(moved_centre - estimate.transform_points(np.r_[centre, 0.0][None])[0, :2]))
+        return Registration(polished.pose, polished.residual, polished.points, correction,
+                            wrap_angle(polished.pose.yaw - estimate.yaw))
     return Registration(pose, rms, matched, correction, turned)
 
 
@@ -220,11 +295,13 @@ def front_features(world_object):
     return front, [(p.box_min.astype(float), p.box_max.astype(float)) for p in parts]
 
 
-def front_evidence(points, world_object, pose, min_points=15, margin=0.01):
+def front_evidence(points, world_object, pose, min_points=15, margin=0.01, present=0.2, absent=0.05):
     """Does the face of the registered object (`pose`) that its +x points to carry its front
-    features?  Points where a feature would be either stand out of the face (it is the front:
-    +1), or lie in the face's plane (it is the back, seen where the front was expected: -1); 0
-    when the features are not in view, or the object has none."""
+    features?  Of the points where a feature would be, a share of at least `present` stands out
+    of the face (it is the front: +1), or at most `absent` does (the face is plain: it is the back,
+    seen where the front was expected: -1); 0 in between, when the features are not in view, or
+    when the object has none.  (The window around a thin handle holds the face beside it too, and
+    an oblique view sees more of that face than of the handle: a majority would call it plain.)"""
     face, features = front_features(world_object)
     if not features:
         return 0
@@ -238,4 +315,17 @@ def front_evidence(points, world_object, pose, min_points=15, margin=0.01):
         in_plane += int(np.sum((x > face - 2 * margin) & (x <= face + 0.5 * (high[0] - face))))
     if standing_out + in_plane < min_points:
         return 0
-    return 1 if standing_out > in_plane else -1
+    share = standing_out / (standing_out + in_plane)
+    return 1 if share >= present else -1 if share <= absent else 0
+
+
+def facing_evidence(points, world_object, pose):
+    """Which way does the registered object (`pose`) face, by its front features?  +1: its +x face
+    carries them (or the opposite face is seen plain where they would be); -1: the opposite face
+    carries them (or its +x face is seen plain): it faces the other way; 0 when neither face shows."""
+    here = front_evidence(points, world_object, pose)
+    if here:
+        return here
+    lows, highs = shape_boxes(world_object)
+    centre = (lows.min(axis=0)[:2] + highs.max(axis=0)[:2]) / 2.0
+    return -front_evidence(points, world_object, turned_about(pose, centre, np.pi))

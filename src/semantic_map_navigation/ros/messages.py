@@ -29,9 +29,8 @@ def goal_status_name(state):
 
 
 def cancel_and_wait(client, timeout=2.0):
-    """Cancel an actionlib SimpleActionClient's goal and wait until the server has ended it, so the
-    next goal is not sent while the old one's transitions still arrive (actionlib then logs "Got a
-    transition callback on a goal handle that we're not tracking")."""
+    """Cancel an action client's goal (action_goal.PolledActionClient) and wait until the server has
+    ended it, so the next goal is not sent while the old one still runs."""
     client.cancel_goal()
     client.wait_for_result(rospy.Duration(timeout))
 

@@ -2,7 +2,6 @@
 topic, the semantic map node's services and a manipulation service."""
 import threading
 
-import actionlib
 import numpy as np
 import rospy
 from actionlib_msgs.msg import GoalStatus
@@ -17,6 +16,7 @@ from ..tasks.precise_drive import precise_goal_in_odom, precise_step
 from .recognition_msgs import BoundingBoxArray
 from ..srv import AdjustObject, GetObjectPose, GetSpotPose, Manipulate
 from . import messages
+from .action_goal import PolledActionClient
 from .validation import InputRejected, check_camera_info, check_image
 
 
@@ -29,7 +29,7 @@ class RosRobot:
         self.depth_topic, self.depth_info_topic = depth_topic, depth_info_topic
         self.cmd_vel_pub = rospy.Publisher(cmd_vel, Twist, queue_size=1)
         self.frame_timeout, self.service_timeout = frame_timeout, service_timeout
-        self.move_base = actionlib.SimpleActionClient(move_base, MoveBaseAction)
+        self.move_base = PolledActionClient(move_base, MoveBaseAction)
         self.head_pub = rospy.Publisher(profile.head_command_topic, JointTrajectory, queue_size=1)
         self.manipulation_service = manipulation_service
         self.update_stamps = []  # stamps of the frames the semantic map was updated from

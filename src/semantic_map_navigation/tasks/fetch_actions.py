@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import wrap_angle
-from ..localisation.box_registration import front_evidence, register_box
+from ..localisation.box_registration import facing_evidence, register_box
 
 LOG = logging.getLogger(__name__)
 MODES = ("semantic", "geometric")
@@ -39,7 +39,13 @@ class FetchOptions:
     registration_recheck: float = 0.05  # m
     registration_recheck_yaw: float = np.radians(3.0)
     max_registrations: int = 2
+    # An approach that fails searches the object's shape on every axis and tries once more; from
+    # where it was found, then from up to `search_views` look places this far (m) from it.
+    search_shape: bool = True
+    search_views: int = 2
+    search_distance: tuple = (1.3, 2.5)
     spot_recheck: float = 0.015  # m: the look from the spot moved it more than this: correct the stance
+    precise_reach: float = 0.3  # m: a stance correction longer than this is no straight drive on odometry
     # move_base may end a goal short of a spot it cannot stand on (navfn moves a blocked goal to free
     # space nearby): ending farther than this from the spot counts as not reaching it.
     arrival_xy: float = 0.08  # m
@@ -54,6 +60,7 @@ class FetchActions:
         self.options = options or FetchOptions()
         self.look_places = list(look_places)  # (x, y, yaw) to look around from when turning in place fails
         self.door_failures = {}
+        self.seen_from = {}  # object name -> base pose (x, y, yaw) it was last found from
 
     def table(self):
         """PDDL action name -> implementation."""
@@ -92,6 +99,7 @@ class FetchActions:
         self.robot.look_at(centre, context)
         self.robot.perceive(self.options.find_frames, context)
         if self._seen_since(name, since):
+            self.seen_from[name] = self.robot.base_pose()
             return True, "seen where the map expects it"
         belief = self.map.track(name).belief
         self.map.mark_missing(name)
@@ -123,6 +131,7 @@ class FetchActions:
                     # Found again after it went missing: the estimate may be a new one, whose
                     # facing no door has tested yet.
                     self.map.reopen_facing(name)
+                    self.seen_from[name] = self.robot.base_pose()
                     return True, f"found after turning {np.degrees(turn * options.look_around_step):.0f} deg"
         return False, f"not found from {len(looked_from)} places"
 
@@ -152,11 +161,84 @@ class FetchActions:
         """Semantic mode: stop `standoff` short of the spot (as JSK's approach stopped 800 mm short),
         look at the object whole from there and let the map correct it, then go to the corrected
         spot.  From the spot itself the furniture fills more than the view, and a cut view is a
-        worse estimate than the one it would replace."""
+        worse estimate than the one it would replace.
+
+        An approach that fails (most often: neither side's spot can be reached, as when the
+        estimate is turned by about 90 degrees and puts the spot in a wall) searches the object's
+        shape on every axis (`_search_shape`) and tries once more from the pose found."""
         if self.mode == "geometric":
             pose = self.map.spot_pose(spot)
             ok, why = self.robot.move_to(pose.position[0], pose.position[1], pose.yaw, context)
             return (True, "at the spot") if ok else (False, f"move_base: {why}")
+        ok, why = self._approach(name, spot, context)
+        if ok or not self.options.search_shape or context.should_stop():
+            return ok, why
+        found = self._search_shape(name, context)
+        if found is None:
+            return False, why
+        LOG.info("approach %s failed (%s); its shape searched: moved %.2f m and %.0f deg", spot, why,
+                 found.correction, np.degrees(found.turned))
+        again, again_why = self._approach(name, spot, context)
+        return (True, again_why) if again else (False, f"{why}; after searching its shape: {again_why}")
+
+    def _search_shape(self, name, context):
+        """Search the object's shape on every axis (RegistrationOptions.search_*), first from where
+        it was last found (a failed approach may have left the robot anywhere), then from look
+        places at a distance that shows it whole, until a view tells its pose; the map takes that
+        fit, and the front features decide its facing afresh.  The Registration, or None."""
+        for view in self._search_views(name):
+            if view is not None:
+                ok, why = self.robot.move_to(*view, context)
+                if not ok:
+                    LOG.info("%s: no view from %s (%s)", name, np.round(view, 2), why)
+                    continue
+            if context.should_stop():
+                return None
+            self.robot.look_at(self._object_centre(name), context)
+            points = self.robot.observe_points(context)
+            if points is None:
+                return None
+            result = register_box(points, self.map.world.object(name), self.map.object_pose(name),
+                                  viewpoint=self.robot.base_pose()[:2], search=True)
+            if result.pose is None:
+                LOG.info("%s: its shape was not found from here (%s)", name, result.reason)
+                continue
+            self.map.place_measured(name, result.pose)
+            # The approach failed: what was decided of its facing may be what misled it.  The front
+            # features decide again where they are in view.
+            self.map.reopen_facing(name)
+            self._decide_facing_from_front(name, points, result.pose)
+            return result
+        return None
+
+    def _search_views(self, name):
+        """Base poses to search from: where it was last found (None: here, when the robot is
+        there), then up to `search_views` look places about `search_distance` from the estimate,
+        facing it."""
+        here = self.robot.base_pose()
+        seen = self.seen_from.get(name)
+        views = [None if seen is None or np.hypot(here[0] - seen[0], here[1] - seen[1]) <= self.options.arrival_xy
+                 else seen]
+        centre = self._object_centre(name)[:2]
+        low, high = self.options.search_distance
+        places = [p for p in self.look_places if low <= np.hypot(p[0] - centre[0], p[1] - centre[1]) <= high]
+        places.sort(key=lambda p: abs(np.hypot(p[0] - centre[0], p[1] - centre[1]) - np.mean(self.options.search_distance)))
+        for x, y, _ in places[:self.options.search_views]:
+            views.append((x, y, float(np.arctan2(centre[1] - y, centre[0] - x))))
+        return views
+
+    def _decide_facing_from_front(self, name, points, pose):
+        """Decide the object's facing from its front features (the fridge's handle) in `points`,
+        turning the estimate around when they are on its back; True when it was turned."""
+        evidence = facing_evidence(points, self.map.world.object(name), pose)
+        if evidence < 0:
+            LOG.info("%s: its front features are not where the estimate has its front: turned around", name)
+            self.map.turn_around(name)
+        if evidence:
+            self.map.decide_facing(name)
+        return evidence < 0
+
+    def _approach(self, name, spot, context):
         ok, why = self._move_to_spot(name, spot, self.options.standoff, context)
         if ok:
             for _ in range(self.options.max_refinements):
@@ -206,6 +288,8 @@ class FetchActions:
         after = self.map.spot_pose(spot)
         base = np.array(self.robot.base_pose())
         off = float(np.linalg.norm(after.position[:2] - base[:2]))
+        if off > self.options.precise_reach:  # no straight drive there: move_base's, next time
+            return False, f"the spot is {off:.2f} m from here after a look: approaching again"
         if off > self.options.spot_recheck or abs(wrap_angle(after.yaw - base[2])) > self.options.registration_recheck_yaw:
             ok, why = self.robot.drive_precisely(after.position[0], after.position[1], after.yaw, context)
             if not ok:
@@ -227,15 +311,7 @@ class FetchActions:
         if result.pose is None:
             return result, False
         self.map.place_measured(name, result.pose)
-        evidence = front_evidence(points, obj, result.pose)
-        if evidence > 0:
-            self.map.decide_facing(name)
-        elif evidence < 0:
-            LOG.info("%s: its front features are not where the estimate has its front: turned around", name)
-            self.map.turn_around(name)
-            self.map.decide_facing(name)
-            return result, True
-        return result, False
+        return result, self._decide_facing_from_front(name, points, result.pose)
 
     def _register_shape(self, name, spot, context):
         """Register the object's shape to the depth points seen from the stand-off and put the map's
