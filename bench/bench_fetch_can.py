@@ -64,7 +64,10 @@ def through_ros(job, port):
                    f"mode:={mode}", f"labels:={labels}", f"model:={model}", f"seed:={seed or 0}", "real_time_factor:=0"]
         start = time.perf_counter()
         run = subprocess.run(command, env=env, capture_output=True, text=True, timeout=1800)
-        return run.returncode == 0, time.perf_counter() - start
+        # the executor's one-line result ("task SUCCEEDED ..." / "task FAILED ...: why")
+        result = next((line.split("]: ", 1)[-1] for line in reversed((run.stdout + run.stderr).splitlines())
+                       if "]: task " in line), f"exit status {run.returncode}")
+        return run.returncode == 0, time.perf_counter() - start, result
 
 
 def main():
@@ -130,10 +133,10 @@ def main():
         print(f"\nthrough the ROS graph (fetch_can.launch, sim at full speed), {len(sample)} runs:")
         agree = 0
         for index, (job, row) in enumerate(sample):
-            ok, wall = through_ros(job, 11500 + index)
+            ok, wall, result = through_ros(job, 11500 + index)
             agree += ok == row["ok"]
             print(f"  {row['robot']:5} seed {row['seed']} {row['labels']:6}: in-process {'ok' if row['ok'] else 'failed'}, "
-                  f"ROS {'ok' if ok else 'failed'} ({wall:.0f} s wall)")
+                  f"ROS {'ok' if ok else 'failed'} ({wall:.0f} s wall)" + ("" if ok == row["ok"] else f": {result}"))
         print(f"  outcomes agree in {agree} of {len(sample)}")
 
 
