@@ -78,9 +78,11 @@ class SimNavigationTest(unittest.TestCase):
         for client in states[:-1]:
             self.assertIn(client.get_state(), (GoalStatus.PREEMPTED, GoalStatus.RECALLED))
 
-    def test_5_goals_that_end_at_once_are_followed_to_their_end(self):
+    def test_2b_goals_refused_at_once_are_followed_to_their_end(self):
         """move_base refusing a blocked goal answers before send_goal has returned; SimpleActionClient
-        then logs "Got a transition callback on a goal handle that we're not tracking"."""
+        then logs "Got a transition callback on a goal handle that we're not tracking".  (Runs after
+        test_2, from the spot where that goal is refused: from elsewhere, a goal in an obstacle may
+        be moved to free space nearby and driven to.)"""
         class Errors(logging.Handler):
             def __init__(self):
                 super().__init__(logging.ERROR)
