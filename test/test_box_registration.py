@@ -6,7 +6,7 @@ import pytest
 
 from semantic_map_navigation.camera_geometry import depth_to_points
 from semantic_map_navigation.geometry import Pose, turned_about, wrap_angle
-from semantic_map_navigation.localisation.box_registration import facing_evidence, register_box, shape_boxes
+from semantic_map_navigation.localisation.box_registration import facing_evidence, register_box, shape_boxes, shape_centre
 from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.sim.render import Renderer
@@ -125,8 +125,7 @@ def test_a_search_finds_an_estimate_turned_and_moved_beyond_the_icp(worlds, name
         result = register_box(points, world.object(name), estimate, viewpoint, search=True)
         assert result.pose is not None, result.reason
         # the shape is the same turned by 180 deg about its centre (the fridge's origin is off it)
-        lows, highs = shape_boxes(world.object(name))
-        flipped = turned_about(truth, (lows.min(axis=0)[:2] + highs.max(axis=0)[:2]) / 2.0, np.pi)
+        flipped = turned_about(truth, shape_centre(*shape_boxes(world.object(name)))[1], np.pi)
         distance, yaw = min(errors(result, truth), errors(result, flipped))
         assert distance <= 0.02 and yaw <= 2.0, (world.name, distance, yaw)
     if name == TABLE:  # not near-square: the plain registration tries its own axis only
@@ -147,8 +146,7 @@ def test_the_handle_tells_which_way_the_fridge_faces_from_either_side_of_the_est
         truth = world.object_pose(FRIDGE)
         points, _ = view(world, "pr2", FRIDGE, np.radians(20.0), 1.4, rng)
         fridge = world.object(FRIDGE)
-        centre = (shape_boxes(fridge)[0].min(axis=0)[:2] + shape_boxes(fridge)[1].max(axis=0)[:2]) / 2.0
-        backwards = turned_about(truth, centre, np.pi)  # its +x now the back, which the camera does not see
+        backwards = turned_about(truth, shape_centre(*shape_boxes(fridge))[1], np.pi)  # its +x now the back, which the camera does not see
         assert facing_evidence(points, fridge, truth) == 1
         assert facing_evidence(points, fridge, backwards) == -1
         # from behind (where the room leaves a view of it), its back shows plain where the other

@@ -80,6 +80,18 @@ def shape_boxes(world_object, small_share=0.05, closed_coverage=0.5):
     return lows, highs
 
 
+def shape_centre(lows, highs):
+    """(half extents, centre) on the floor of the shape's envelope, in the object's frame: turns are
+    about this centre, about which the shape is symmetric (not the object's box's, which a handle
+    may stretch)."""
+    low, high = lows.min(axis=0)[:2], highs.max(axis=0)[:2]
+    return (high - low) / 2.0, (low + high) / 2.0
+
+
+def _centre_in_map(pose, centre):
+    return pose.transform_points(np.r_[centre, 0.0][None])[0, :2]
+
+
 def _side_coverage(lows, highs, low, high, axis, side, tolerance=0.01):
     """Share of the envelope's vertical side (axis 0 or 1, low or high side) that parts lying on it cover."""
     bound = (low, high)[side][axis]
@@ -191,8 +203,7 @@ def _apart(a, b, centre, options):
     """Do two poses of a shape put its centre farther apart than the search tolerates?  (Their axes
     may differ: a near-square shape fits turned by 90 degrees almost alike, which the polishing
     registration decides.)"""
-    at = lambda pose: pose.transform_points(np.r_[centre, 0.0][None])[0, :2]
-    return np.linalg.norm(at(a) - at(b)) > options.search_agreement
+    return np.linalg.norm(_centre_in_map(a, centre) - _centre_in_map(b, centre)) > options.search_agreement
 
 
 def register_box(points, world_object, estimate, viewpoint=None, options=None, search=False):
@@ -212,9 +223,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     points = points[np.all(np.isfinite(points), axis=1)]
     local = estimate.inverse().transform_points(points)
     local[:, 2] = points[:, 2] - estimate.position[2]
-    envelope_low, envelope_high = lows.min(axis=0)[:2], highs.max(axis=0)[:2]
-    half = (envelope_high - envelope_low) / 2.0
-    centre = (envelope_low + envelope_high) / 2.0
+    half, centre = shape_centre(lows, highs)
     if search:  # a disc holding the box whichever way it is turned, and moved as far as the starts go
         reach = (np.linalg.norm(np.maximum(np.abs(box_min[:2] - centre), np.abs(box_max[:2] - centre)))
                  + options.crop_margin + options.search_shift)
@@ -228,8 +237,6 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     if len(chosen) < options.min_points:
         return Registration(None, np.inf, len(chosen), 0.0, 0.0,
                             f"{len(chosen)} points near the estimate (need {options.min_points})")
-    # Turns are about the shape's own centre, about which it is symmetric (not the object's box's,
-    # which a handle may stretch).
     best = unturned = None
     fits = []
     for turn, start in _hypotheses(half, options, search):
@@ -257,8 +264,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
         towards = np.arctan2(viewpoint[1] - pose.position[1], viewpoint[0] - pose.position[0])
         if abs(wrap_angle(pose.yaw - towards)) > np.pi / 2:
             pose = turned_about(pose, centre, np.pi)  # the same fit, its front towards the camera
-    moved_centre = pose.transform_points(np.r_[centre, 0.0][None])[0, :2]
-    correction = float(np.linalg.norm(moved_centre - estimate.transform_points(np.r_[centre, 0.0][None])[0, :2]))
+    correction = float(np.linalg.norm(_centre_in_map(pose, centre) - _centre_in_map(estimate, centre)))
     turned = wrap_angle(pose.yaw - estimate.yaw)
     if matched < options.min_points:
         return Registration(None, rms, matched, correction, turned, f"only {matched} points fit its shape")
@@ -280,8 +286,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
         polished = register_box(points, world_object, pose, viewpoint, options)
         if polished.pose is None:
             return polished
-        moved_centre = polished.pose.transform_points(np.r_[centre, 0.0][None])[0, :2]
-        correction = float(np.linalg.norm(moved_centre - estimate.transform_points(np.r_[centre, 0.0][None])[0, :2]))
+        correction = float(np.linalg.norm(_centre_in_map(polished.pose, centre) - _centre_in_map(estimate, centre)))
         return Registration(polished.pose, polished.residual, polished.points, correction,
                             wrap_angle(polished.pose.yaw - estimate.yaw))
     return Registration(pose, rms, matched, correction, turned)
@@ -326,6 +331,5 @@ def facing_evidence(points, world_object, pose):
     here = front_evidence(points, world_object, pose)
     if here:
         return here
-    lows, highs = shape_boxes(world_object)
-    centre = (lows.min(axis=0)[:2] + highs.max(axis=0)[:2]) / 2.0
+    _, centre = shape_centre(*shape_boxes(world_object))
     return -front_evidence(points, world_object, turned_about(pose, centre, np.pi))
