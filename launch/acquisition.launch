@@ -32,6 +32,7 @@
   <arg name="move_base" default="move_base" doc="the move_base action server moving_around drives"/>
   <arg name="wait_timeout" default="120" doc="seconds moving_around waits for TF, move_base and the camera (0: no bound)"/>
   <arg name="wait_for_start" default="false" doc="and then for a call of /moving_around/start"/>
+  <arg name="moving_around_required" default="true" doc="false: the launch goes on when the moving around has ended"/>
 
   <include if="$(arg sim)" file="$(find semantic_map_navigation)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -67,7 +68,7 @@
   </node>
 
   <node if="$(arg moving_around)" name="moving_around" pkg="semantic_map_navigation" type="moving_around"
-        output="screen" required="true">
+        output="screen" required="$(arg moving_around_required)">
     <param name="world" value="$(arg world)"/>
     <param name="robot" value="$(arg robot)"/>
     <param name="duration" value="$(arg duration)"/>

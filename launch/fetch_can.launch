@@ -59,6 +59,8 @@
   <group if="$(eval mode == 'semantic')">
     <include if="$(eval labels == 'model')" file="$(find semantic_map_navigation)/launch/segmentation.launch">
       <arg name="input" value="$(arg image)"/>
+      <arg name="depth" value="$(arg depth)"/>
+      <arg name="camera_info" value="$(arg depth_info)"/>
       <arg name="model_file" value="$(arg model)"/>
       <arg name="proba_threshold" value="$(arg proba_threshold)"/>
     </include>

@@ -54,6 +54,33 @@ class NodeParametersTest(unittest.TestCase):
         self.assert_stops(self.start("fcn_object_segmentation", "seg_b", f"_model_file:={model}", "_backend:=chainer"),
                           "/seg_b/backend", "'chainer' is not available")
 
+    def rgbd_model(self, directory):
+        sys.path.insert(0, os.path.join(os.path.dirname(SCRIPTS), "src"))
+        from semantic_map_navigation.segmentation.checkpoint import save_checkpoint
+        from semantic_map_navigation.segmentation.models import make_model
+        path = os.path.join(directory, "rgbd.pt")
+        classes = ["background", "refrigerator", "table", "drawer", "door"]
+        save_checkpoint(path, make_model("compact", len(classes), in_channels=5), "compact", classes, {},
+                        model_kwargs={"in_channels": 5}, input_kind="rgbd")
+        return path
+
+    def test_segmentation_refuses_an_rgbd_model_without_a_depth_topic(self):
+        with tempfile.TemporaryDirectory() as directory:
+            model = self.rgbd_model(directory)
+            self.assert_stops(self.start("fcn_object_segmentation", "seg_c", f"_model_file:={model}"),
+                              "an RGB-D model needs the registered depth", "/seg_c/input/depth")
+            # Given the depth topic, the same model starts and keeps running.
+            args = [sys.executable, os.path.join(SCRIPTS, "fcn_object_segmentation"), "__name:=seg_d",
+                    f"_model_file:={model}", "~input/depth:=/camera/depth_registered/image_rect"]
+            process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            try:
+                with self.assertRaises(subprocess.TimeoutExpired):
+                    process.wait(timeout=15)
+            finally:
+                process.terminate()
+                output = process.communicate(timeout=30)[0]
+            self.assertNotIn("Traceback", output)
+
     def test_localiser_refuses_unknown_box_labels_and_clustering(self):
         self.assert_stops(self.start("object_localiser", "loc_b", f"_world:={WORLD}", "_box_labels:=index"),
                           "/loc_b/box_labels", "expected one of class, jsk")

@@ -1,4 +1,6 @@
 """Waypoints that take the robot around a room ("moving around"), from the annotated world."""
+from dataclasses import dataclass
+
 import numpy as np
 
 from .sim.grid import occupancy_grid
@@ -44,3 +46,34 @@ def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=MARGIN, seed=0
         yaw = np.arctan2(to_centre[1], to_centre[0]) + rng.uniform(-0.5, 0.5)
         out.append((float(points[i][0]), float(points[i][1]), float(yaw)))
     return out
+
+
+@dataclass
+class MovingAroundOptions:
+    """How the robot moves around (moving_around's ~params): waypoints on a `grid_step` lattice,
+    `headings` base turns at each, and at each turn a head sweep over `tilt_angles` x `pan_angles`
+    with a `pause` so that still frames exist."""
+    grid_step: float = 1.0
+    headings: int = 4
+    pan_angles: tuple = (-0.5, 0.5)
+    tilt_angles: tuple = (0.25, 0.55)
+    pause: float = 1.0  # s the head stays still after each move
+    goal_timeout: float = 90.0  # s a base goal may take
+
+
+def waypoint_views(yaw, lap, options):
+    """At one waypoint: [(base heading, [(pan, tilt), ...]), ...].  The pan order alternates from
+    one heading and lap to the next, so the head carries on from where it stopped."""
+    views = []
+    for turn in range(options.headings):
+        pans = list(options.pan_angles) if (lap + turn) % 2 == 0 else list(options.pan_angles)[::-1]
+        views.append((yaw + 2.0 * np.pi * turn / options.headings,
+                      [(pan, tilt) for tilt in options.tilt_angles for pan in pans]))
+    return views
+
+
+def head_move_time(profile, head, pan, tilt):
+    """Seconds the head's trajectory to (pan, tilt) takes from `head` (pan, tilt), within its speed
+    limits and never under 0.3 s."""
+    travel = max(abs(pan - head[0]) / profile.pan.max_velocity, abs(tilt - head[1]) / profile.tilt.max_velocity)
+    return max(0.3, 1.2 * travel)

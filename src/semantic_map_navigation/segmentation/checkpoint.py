@@ -6,6 +6,7 @@ import torch
 
 from ..atomic_file import replace_atomically
 from .data import MEAN_BGR, STD_BGR
+from .inputs import DEPTH_HEIGHT_MEAN, DEPTH_HEIGHT_STD, INPUT_KINDS
 from .models import make_model
 from .models.torchfcn_layout import TORCHFCN_MEAN_BGR, class_count_of, torchfcn_model_name, torchfcn_state_dict
 
@@ -16,16 +17,20 @@ class CheckpointError(RuntimeError):
     pass
 
 
-def save_checkpoint(path, model, model_name, class_names, training, model_kwargs=None, extra=None):
-    state = {"format": FORMAT, "model_name": model_name, "model_kwargs": model_kwargs or {},
-             "class_names": list(class_names), "normalisation": {"mean_bgr": list(MEAN_BGR), "std_bgr": list(STD_BGR)},
+def save_checkpoint(path, model, model_name, class_names, training, model_kwargs=None, extra=None, input_kind="rgb"):
+    normalisation = {"mean_bgr": list(MEAN_BGR), "std_bgr": list(STD_BGR)}
+    if input_kind == "rgbd":
+        normalisation.update(mean_depth_height=list(DEPTH_HEIGHT_MEAN), std_depth_height=list(DEPTH_HEIGHT_STD))
+    state = {"format": FORMAT, "model_name": model_name, "model_kwargs": model_kwargs or {}, "input_kind": input_kind,
+             "class_names": list(class_names), "normalisation": normalisation,
              "training": dict(training), "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()}}
     state.update(extra or {})
     replace_atomically(path, lambda temporary: torch.save(state, temporary))
 
 
-def load_checkpoint(path, device="cpu", target_names=None, model_name=None):
-    """(model in eval mode, checkpoint dict); CheckpointError names the file for anything wrong.
+def load_checkpoint(path, device="cpu", target_names=None, model_name=None, input_kind=None):
+    """(model in eval mode, checkpoint dict); CheckpointError names the file for anything wrong,
+    and when `input_kind` is given and the model takes another input ("rgb", "rgbd").
 
     Besides this package's checkpoints, a torchfcn FCN32s/16s/8s state dict (or torchfcn's trainer
     checkpoint holding one) loads, given its class names (`target_names`, ~target_names)."""
@@ -40,6 +45,8 @@ def load_checkpoint(path, device="cpu", target_names=None, model_name=None):
         state = _torchfcn_checkpoint(path, torchfcn_state_dict(state), torchfcn, target_names)
     if not isinstance(state, dict) or state.get("format") not in (FORMAT, "torchfcn"):
         raise CheckpointError(f"{path}: not a {FORMAT} checkpoint (nor a torchfcn state dict)")
+    state.setdefault("input_kind", "rgb")  # checkpoints from before RGB-D models were colour-only
+    check_stored_input_kind(path, state, input_kind)
     try:
         model = make_model(state["model_name"], len(state["class_names"]), **state["model_kwargs"])
     except (KeyError, TypeError, ValueError) as error:
@@ -49,6 +56,20 @@ def load_checkpoint(path, device="cpu", target_names=None, model_name=None):
         raise CheckpointError(f"{path}: its weights do not fit a '{state['model_name']}' model ({mismatch})")
     model.load_state_dict(state["state_dict"])
     return model.to(device).eval(), state
+
+
+def check_stored_input_kind(path, state, expected=None):
+    """The checkpoint's input kind is known, agrees with its network's input channels, and is the
+    one the caller needs."""
+    kind = state["input_kind"]
+    if kind not in INPUT_KINDS:
+        raise CheckpointError(f"{path}: unknown input kind '{kind}' (known: {', '.join(INPUT_KINDS)})")
+    channels = state.get("model_kwargs", {}).get("in_channels", 3)
+    if channels != INPUT_KINDS[kind]:
+        raise CheckpointError(f"{path}: its input kind is '{kind}' ({INPUT_KINDS[kind]} channels) but its network "
+                              f"takes {channels}")
+    if expected is not None and kind != expected:
+        raise CheckpointError(f"{path}: the model takes '{kind}' input, not '{expected}'")
 
 
 def _torchfcn_checkpoint(path, state_dict, model_name, target_names):

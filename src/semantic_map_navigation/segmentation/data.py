@@ -6,7 +6,10 @@ import numpy as np
 import torch
 
 from ..dataset.voc import split_frames
-from ..dataset.writer import DatasetError, read_dataset
+from ..dataset.writer import DatasetError, read_dataset, read_yaml_file
+from ..geometry import Pose
+from ..robot_profile import CameraModel
+from .inputs import heights_above_floor, network_image
 
 IGNORE = 255
 # JSK's fcn_object_segmentation.py subtracts this mean from BGR images.
@@ -14,9 +17,18 @@ MEAN_BGR = (104.00698793, 116.66876762, 122.67891434)
 STD_BGR = (57.4, 57.1, 58.4)
 
 
-def normalise(bgr, mean=MEAN_BGR, std=STD_BGR):
-    """(H, W, 3) uint8 BGR -> (3, H, W) float32."""
-    return ((bgr.astype(np.float32) - np.asarray(mean, np.float32)) / np.asarray(std, np.float32)).transpose(2, 0, 1)
+def normalise(image, mean=MEAN_BGR, std=STD_BGR):
+    """(H, W, C) network image (uint8 BGR, or inputs.network_image's float32) -> (C, H, W) float32."""
+    return ((image.astype(np.float32) - np.asarray(mean, np.float32)) / np.asarray(std, np.float32)).transpose(2, 0, 1)
+
+
+def resize_image(image, size, interpolation):
+    """cv2.resize to `size` (width, height) for any channel count (cv2 takes at most 4 at a time)."""
+    image = np.ascontiguousarray(image)
+    if image.ndim == 2 or image.shape[2] <= 4:
+        return cv2.resize(image, size, interpolation=interpolation).reshape(size[1], size[0], *image.shape[2:])
+    return np.concatenate([resize_image(image[..., i:i + 4], size, interpolation)
+                           for i in range(0, image.shape[2], 4)], axis=-1)
 
 
 def scale_to_fit(bgr, labels, max_size):
@@ -26,14 +38,49 @@ def scale_to_fit(bgr, labels, max_size):
     if factor >= 1.0:
         return bgr, labels
     size = (int(round(width * factor)), int(round(height * factor)))
-    return cv2.resize(bgr, size, interpolation=cv2.INTER_AREA), cv2.resize(labels, size, interpolation=cv2.INTER_NEAREST)
+    return resize_image(bgr, size, cv2.INTER_AREA), cv2.resize(labels, size, interpolation=cv2.INTER_NEAREST)
 
 
-def load_frames(directories, class_names=None, max_size=500, ground_truth=False):
-    """[(name, bgr, labels[, gt])] of every frame in the datasets, which must share their classes."""
-    frames = []
+def frame_network_image(path, bgr, input_kind):
+    """The frame's network image (inputs.network_image): for "rgbd" from its stored depth and the
+    camera pose and intrinsics in its info.yaml."""
+    if input_kind == "rgb":
+        return bgr
+    info = read_yaml_file(os.path.join(path, "info.yaml"))
+    try:
+        depth = np.load(os.path.join(path, "depth.npy"))
+        pose = Pose(info["camera_pose"]["position"], info["camera_pose"]["orientation"])
+        k = info["intrinsics"]["K"]
+        camera = CameraModel(info["intrinsics"]["width"], info["intrinsics"]["height"], k[0], k[4], k[2], k[5], 0.0, np.inf)
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise DatasetError(f"{path}: an RGB-D model needs depth.npy, and camera_pose and intrinsics in info.yaml "
+                           f"({type(error).__name__}: {error})") from error
+    return network_image(bgr, input_kind, depth, heights_above_floor(depth, camera, pose))
+
+
+def dataset_prefix(directory, taken):
+    """The name frames of `directory` go by: its folder's name, with as many parent folders as make
+    it unique among `taken` (closed-loop rounds each have a folder named frames/)."""
+    parts = os.path.normpath(os.path.abspath(directory)).split(os.sep)
+    for depth in range(1, len(parts) + 1):
+        prefix = "/".join(parts[-depth:])
+        if prefix not in taken:
+            taken.add(prefix)
+            return prefix
+    return directory
+
+
+def load_frames(directories, class_names=None, max_size=500, ground_truth=False, input_kind="rgb"):
+    """[(name, image, labels[, gt])] of every frame in the datasets, which must share their classes;
+    `image` is what a model of `input_kind` is fed (inputs.network_image)."""
+    given = [os.path.realpath(d) for d in directories]
+    twice = next((d for i, d in enumerate(directories) if given[i] in given[:i]), None)
+    if twice is not None:
+        raise DatasetError(f"{twice}: given twice")
+    frames, prefixes = [], set()
     for directory in directories:
         meta, names = read_dataset(directory)
+        prefix = dataset_prefix(directory, prefixes)
         if class_names is None:
             class_names = meta["class_names"]
         elif meta["class_names"] != class_names:
@@ -44,7 +91,8 @@ def load_frames(directories, class_names=None, max_size=500, ground_truth=False)
             labels = cv2.imread(os.path.join(path, "label.png"), cv2.IMREAD_UNCHANGED)
             if bgr is None or labels is None or labels.ndim != 2 or labels.shape != bgr.shape[:2]:
                 raise DatasetError(f"{path}: image.png and label.png must be a colour image and a same-size label image")
-            entry = [f"{os.path.basename(os.path.normpath(directory))}/{name}", *scale_to_fit(bgr, labels, max_size)]
+            image = frame_network_image(path, bgr, input_kind)
+            entry = [f"{prefix}/{name}", *scale_to_fit(image, labels, max_size)]
             if ground_truth:
                 gt_path = os.path.join(path, "gt_label.png")
                 gt = cv2.imread(gt_path, cv2.IMREAD_UNCHANGED) if os.path.exists(gt_path) else None
@@ -65,27 +113,49 @@ def split(frames, validation_share=0.2, seed=0):
 
 
 class Augmenter:
-    def __init__(self, flip=True, jitter=0.15, seed=0):
-        self.flip, self.jitter = flip, jitter
+    """Flips, colour jitter (on the colour channels only) and a random scale with a crop back to (or
+    padding up to) the frame's own size, so that one batch keeps one size."""
+
+    def __init__(self, flip=True, jitter=0.15, seed=0, scale=(1.0, 1.0)):
+        self.flip, self.jitter, self.scale = flip, jitter, tuple(scale)
         self.rng = np.random.default_rng(seed)
 
-    def __call__(self, bgr, labels):
+    def __call__(self, image, labels):
         if self.flip and self.rng.random() < 0.5:
-            bgr, labels = bgr[:, ::-1], labels[:, ::-1]
+            image, labels = image[:, ::-1], labels[:, ::-1]
         if self.jitter > 0:
             gain = 1.0 + self.rng.uniform(-self.jitter, self.jitter, 3)
             offset = self.rng.uniform(-self.jitter, self.jitter) * 40.0
-            bgr = np.clip(bgr.astype(np.float32) * gain + offset, 0, 255).astype(np.uint8)
-        return np.ascontiguousarray(bgr), np.ascontiguousarray(labels)
+            colour = np.clip(image[..., :3].astype(np.float32) * gain + offset, 0, 255)
+            image = colour.astype(np.uint8) if image.dtype == np.uint8 else np.concatenate([colour, image[..., 3:]], -1)
+        if self.scale != (1.0, 1.0):
+            image, labels = self.rescale(image, labels, self.rng.uniform(*self.scale))
+        return np.ascontiguousarray(image), np.ascontiguousarray(labels)
+
+    def rescale(self, image, labels, factor):
+        height, width = labels.shape
+        size = (max(1, int(round(width * factor))), max(1, int(round(height * factor))))
+        image = resize_image(image, size, cv2.INTER_LINEAR)
+        labels = cv2.resize(np.ascontiguousarray(labels), size, interpolation=cv2.INTER_NEAREST)
+        if factor >= 1.0:  # a random crop of the frame's size
+            top, left = self.rng.integers(0, size[1] - height + 1), self.rng.integers(0, size[0] - width + 1)
+            return image[top:top + height, left:left + width], labels[top:top + height, left:left + width]
+        padded_image = np.zeros((height, width, image.shape[2]), image.dtype)
+        padded_image[..., :3] = np.asarray(MEAN_BGR, np.float32).astype(image.dtype)  # pads normalise to 0
+        padded_labels = np.full((height, width), IGNORE, labels.dtype)
+        top, left = self.rng.integers(0, height - size[1] + 1), self.rng.integers(0, width - size[0] + 1)
+        padded_image[top:top + size[1], left:left + size[0]] = image
+        padded_labels[top:top + size[1], left:left + size[0]] = labels
+        return padded_image, padded_labels
 
 
-def batch(frames, indices, augment=None):
+def batch(frames, indices, augment=None, mean=MEAN_BGR, std=STD_BGR):
     """Stack frames of one size into tensors (images, labels)."""
     images, labels = [], []
     for i in indices:
-        _, bgr, label = frames[i][:3]
+        _, image, label = frames[i][:3]
         if augment is not None:
-            bgr, label = augment(bgr, label)
-        images.append(normalise(bgr))
+            image, label = augment(image, label)
+        images.append(normalise(image, mean, std))
         labels.append(label.astype(np.int64))
     return torch.from_numpy(np.stack(images)), torch.from_numpy(np.stack(labels))

@@ -4,6 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .inputs import heights_above_floor
 from .metrics import class_iu, confusion_histogram, label_accuracy_score
 
 
@@ -16,7 +17,8 @@ class Graded:
 
 
 def sim_frames(world_path, robot, count, width, height, seed):
-    """(bgr, true labels) of `count` frames from random robot poses in the world."""
+    """(bgr, true labels, depth, heights above the floor) of `count` frames from random robot poses
+    in the world."""
     from ..localisation.evaluation import camera_poses
     from ..robot_profile import load_profile
     from ..sim.render import Renderer
@@ -26,15 +28,15 @@ def sim_frames(world_path, robot, count, width, height, seed):
     renderer, rng = Renderer(world, camera), np.random.default_rng(seed)
     for pose in camera_poses(world, profile, count, seed):
         frame = renderer.render(pose, rng)
-        yield frame.bgr, frame.labels
+        yield frame.bgr, frame.labels, frame.depth, heights_above_floor(frame.depth, camera, pose)
 
 
 def grade(segmenter, world_path, robot, count, width, height, seed, scale=1.0, progress=None):
     n = len(segmenter.class_names)
     histogram = np.zeros((n, n), dtype=np.int64)
     frames = sim_frames(world_path, robot, count, width, height, seed)
-    for bgr, labels in (progress(frames, total=count) if progress else frames):
-        histogram += confusion_histogram(labels, segmenter.predict(bgr, scale), n)
+    for bgr, labels, depth, heights in (progress(frames, total=count) if progress else frames):
+        histogram += confusion_histogram(labels, segmenter.predict(bgr, scale, depth=depth, heights=heights), n)
     return histogram
 
 

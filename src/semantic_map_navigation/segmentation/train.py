@@ -14,8 +14,9 @@ from torch.nn import functional as F
 from tqdm import tqdm
 
 from ..atomic_file import atomic_open, replace_atomically
-from .checkpoint import load_checkpoint, save_checkpoint
-from .data import IGNORE, Augmenter, batch
+from .checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from .data import IGNORE, MEAN_BGR, STD_BGR, Augmenter, batch
+from .inputs import INPUT_KINDS, normalisation
 from .metrics import confusion_histogram, label_accuracy_score
 from .models import make_model
 
@@ -36,6 +37,9 @@ class TrainOptions:
     jitter: float = 0.15
     seed: int = 0
     initial_weights: str = ""  # a local VGG16 state dict for the fcn models
+    fine_tune: str = ""  # a checkpoint of this package whose weights the run starts from (fresh optimizer)
+    input_kind: str = "rgb"  # "rgb" | "rgbd" (segmentation/inputs.py); RGB-D for the compact model only
+    scale: tuple = (1.0, 1.0)  # random scale range of the augmentation (crop or pad back to size)
 
 
 def clip_gradients(model, max_norm):
@@ -43,18 +47,36 @@ def clip_gradients(model, max_norm):
     return float(torch.nn.utils.clip_grad_norm_(model.parameters(), max_norm))
 
 
+def fine_tune_weights(path, model_name, class_names, input_kind="rgb"):
+    """The state dict of checkpoint `path`, refused (CheckpointError) unless it holds a `model_name`
+    model of `input_kind` trained for `class_names`, so a fine-tune never starts from an unrelated network."""
+    _, state = load_checkpoint(path, input_kind=input_kind)
+    if state["model_name"] != model_name:
+        raise CheckpointError(f"{path}: holds a '{state['model_name']}' model; this run trains '{model_name}'")
+    if list(state["class_names"]) != list(class_names):
+        raise CheckpointError(f"{path}: trained for classes {state['class_names']}, these frames have {list(class_names)}")
+    return state["state_dict"]
+
+
 def device_for(rank=0):
     return torch.device(f"cuda:{rank % torch.cuda.device_count()}") if torch.cuda.is_available() else torch.device("cpu")
 
 
-def evaluate(model, frames, class_count, device, batch_size=4):
+def model_kwargs(options):
+    if options.input_kind != "rgb" and options.model != "compact":
+        raise ValueError(f"input kind '{options.input_kind}' is for the compact model, not '{options.model}'")
+    kwargs = {} if options.input_kind == "rgb" else {"in_channels": INPUT_KINDS[options.input_kind]}
+    return kwargs
+
+
+def evaluate(model, frames, class_count, device, batch_size=4, mean=MEAN_BGR, std=STD_BGR):
     """Mean loss and label_accuracy_score over frames."""
     model.eval()
     histogram = np.zeros((class_count, class_count), dtype=np.int64)
     losses = []
     with torch.no_grad():
         for start in range(0, len(frames), batch_size):
-            images, labels = batch(frames, range(start, min(start + batch_size, len(frames))))
+            images, labels = batch(frames, range(start, min(start + batch_size, len(frames))), None, mean, std)
             images, labels = images.to(device), labels.to(device)
             logits = model(images)
             losses.append(float(F.cross_entropy(logits, labels, ignore_index=IGNORE)))
@@ -87,7 +109,10 @@ def plot_log(csv_path, png_path):
 
 
 class Trainer:
-    def __init__(self, options, train_frames, val_frames, class_names, output_dir, resume=False, progress=True):
+    def __init__(self, options, train_frames, val_frames, class_names, output_dir, resume=False, progress=True,
+                 sample_weights=None):
+        """`sample_weights` (one per training frame) makes some frames likelier in a batch, e.g. a
+        closed-loop round's new frames; uniform when None."""
         self.options = options
         self.train_frames, self.val_frames = train_frames, val_frames
         self.class_names = list(class_names)
@@ -98,13 +123,22 @@ class Trainer:
         self.device = device_for(self.rank)
         torch.manual_seed(options.seed)
         kwargs = {"initial_weights": options.initial_weights} if options.model.startswith("fcn") and options.initial_weights else {}
-        self.model = make_model(options.model, len(self.class_names), **kwargs).to(self.device)
+        self.model_kwargs = model_kwargs(options)
+        self.model = make_model(options.model, len(self.class_names), **kwargs, **self.model_kwargs).to(self.device)
+        self.mean, self.std = normalisation(options.input_kind, MEAN_BGR, STD_BGR)
+        self.sample_p = None
+        if sample_weights is not None:
+            weights = np.asarray(sample_weights, float)
+            self.sample_p = weights / weights.sum()
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=options.lr, betas=(options.beta1, 0.999),
                                           weight_decay=options.weight_decay)
         self.iteration, self.best_mean_iu = 0, -1.0
         self.last_path = os.path.join(output_dir, "last.pt")
         self.best_path = os.path.join(output_dir, "best.pt")
         self.log_path = os.path.join(output_dir, "log.csv")
+        if options.fine_tune and not (resume and os.path.exists(self.last_path)):
+            self.model.load_state_dict(fine_tune_weights(options.fine_tune, options.model, self.class_names,
+                                                         options.input_kind))
         if resume and os.path.exists(self.last_path):
             _, state = load_checkpoint(self.last_path)
             self.model.load_state_dict(state["state_dict"])
@@ -114,7 +148,7 @@ class Trainer:
         if self.distributed:
             self.network = torch.nn.parallel.DistributedDataParallel(
                 self.model, device_ids=[self.device.index] if self.device.type == "cuda" else None)
-        self.augment = Augmenter(options.flip, options.jitter, seed=options.seed + self.rank)
+        self.augment = Augmenter(options.flip, options.jitter, seed=options.seed + self.rank, scale=options.scale)
         self.progress = progress and self.rank == 0
         self.last_gradient_norm = float("nan")
 
@@ -135,8 +169,8 @@ class Trainer:
 
     def step(self, rng):
         # Each process draws its own random batch; DDP averages their gradients.
-        indices = rng.choice(len(self.train_frames), self.options.batch_size)
-        images, labels = batch(self.train_frames, indices, self.augment)
+        indices = rng.choice(len(self.train_frames), self.options.batch_size, p=self.sample_p)
+        images, labels = batch(self.train_frames, indices, self.augment, self.mean, self.std)
         images, labels = images.to(self.device), labels.to(self.device)
         logits = self.network(images)
         loss = F.cross_entropy(logits, labels, ignore_index=IGNORE)
@@ -154,7 +188,8 @@ class Trainer:
         extra = {"iteration": self.iteration, "best_mean_iu": self.best_mean_iu}
         if with_optimizer:
             extra["optimizer"] = self.optimizer.state_dict()
-        save_checkpoint(path, self.model, self.options.model, self.class_names, asdict(self.options), extra=extra)
+        save_checkpoint(path, self.model, self.options.model, self.class_names, asdict(self.options),
+                        model_kwargs=self.model_kwargs, extra=extra, input_kind=self.options.input_kind)
 
     def run(self):
         options = self.options
@@ -174,7 +209,8 @@ class Trainer:
                                                *label_accuracy_score(histogram), round(seconds, 2)])))
                 losses, histogram = [], np.zeros_like(histogram)
                 if self.rank == 0:
-                    val_loss, scores = evaluate(self.model, self.val_frames, len(self.class_names), self.device)
+                    val_loss, scores = evaluate(self.model, self.val_frames, len(self.class_names), self.device,
+                                                mean=self.mean, std=self.std)
                     self.log(dict(zip(LOG_FIELDS, [self.iteration, "val", val_loss, *scores, round(seconds, 2)])))
                     bar.set_postfix(val_mean_iu=f"{scores[2]:.3f}")
                     if scores[2] > self.best_mean_iu:

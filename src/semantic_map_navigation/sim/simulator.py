@@ -23,6 +23,8 @@ class SimConfig:
     color_noise: float = 2.0  # stddev, 0..255 units
     motion_blur: bool = True
     light_variation: bool = True
+    light_gain: float = 1.0  # the run's light, on top of its variation in time (appearance.randomised_light)
+    light_tint: tuple = (1.0, 1.0, 1.0)
     odometry_drift: bool = True
     localisation_error: bool = True
     stamp_jitter: float = 0.004  # s: depth stamps differ from RGB by up to this
@@ -93,13 +95,19 @@ class Simulator:
         return None
 
     def lighting(self):
+        run_gain, run_tint = self.config.light_gain, np.asarray(self.config.light_tint, float)
         if not self.config.light_variation:
-            return Lighting()
+            return Lighting(gain=run_gain, tint=run_tint)
         t = self.time
-        gain = 1.0 + 0.12 * np.sin(2 * np.pi * t / 97.0) + 0.05 * np.sin(2 * np.pi * t / 13.0)
-        tint = 1.0 + 0.03 * np.array([np.sin(t / 41.0), np.sin(t / 53.0 + 1.0), np.sin(t / 37.0 + 2.0)])
+        gain = run_gain * (1.0 + 0.12 * np.sin(2 * np.pi * t / 97.0) + 0.05 * np.sin(2 * np.pi * t / 13.0))
+        tint = run_tint * (1.0 + 0.03 * np.array([np.sin(t / 41.0), np.sin(t / 53.0 + 1.0), np.sin(t / 37.0 + 2.0)]))
         direction = np.array([0.3 + 0.2 * np.sin(t / 61.0), -0.2 + 0.2 * np.cos(t / 71.0), 1.0])
         return Lighting(direction=direction, gain=gain, tint=tint)
+
+    def forget_last_frame(self):
+        """A frame that was due and not rendered: the next frame has no earlier one to smear into."""
+        self._previous_bgr = None
+        self._previous_camera = None
 
     def render_frame(self):
         camera_pose = self.camera_pose_true()

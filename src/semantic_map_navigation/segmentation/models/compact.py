@@ -22,10 +22,10 @@ class Residual(nn.Module):
 
 
 class CompactSegNet(nn.Module):
-    def __init__(self, class_count, width=32):
+    def __init__(self, class_count, width=32, in_channels=3):
         super().__init__()
         w = width
-        self.stem = nn.Sequential(conv(3, w // 2, 2), conv(w // 2, w, 2))  # 1/4
+        self.stem = nn.Sequential(conv(in_channels, w // 2, 2), conv(w // 2, w, 2))  # 1/4
         self.down8 = nn.Sequential(conv(w, 2 * w, 2), Residual(2 * w))  # 1/8
         self.down16 = nn.Sequential(conv(2 * w, 4 * w, 2), Residual(4 * w), Residual(4 * w, 2))  # 1/16
         self.context = nn.Sequential(conv(4 * w, 4 * w, 2), Residual(4 * w, 2), Residual(4 * w, 4))  # 1/32

@@ -1,0 +1,202 @@
+#!/usr/bin/env python3
+"""The paper's closed loop (its Fig. 1), measured round after round, for each robot.
+
+Round k, in a new layout L_k (a rearrangement of room 73B2):
+  1. fetch-can with the current model, from the original annotated world; the semantic map at the
+     end is saved (the "before" success);
+  2. one closed-loop round (closed_loop.run_round, what closed_loop_round runs): the saved map
+     labels frames acquired in L_k; the model is fine-tuned on the first training's frames plus
+     every round's; the next model is written;
+  3. ground-truth mean IU of the model before and after, in L_k and in L_{k+1} (not yet visited);
+  4. fetch-can in L_k again with the next model (the "after" success);
+  5. label quality (object-class IoU against the truth) of the map-labelled frames, and of frames
+     of the same poses labelled from the true layout instead (the same acquisition, seeded alike).
+
+The first training's frames are re-acquired in process from the layouts the shipped model was
+trained on (models/README.md).  Prints a table per robot and writes OUTPUT/closed_loop_iu.png.
+
+Run: ./with_env.sh python3 bench/bench_closed_loop.py --first-seed 3100 --rounds 5 -o /tmp/loop
+"""
+import argparse
+import os
+import shutil
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+
+# The shipped model's layouts (models/README.md): the original room and seeds 101-109, the last two
+# with the humanoid.
+FIRST_TRAINING = [(None, "pr2")] + [(seed, "pr2" if seed <= 107 else "hrp2") for seed in range(101, 110)]
+
+
+def first_training_frames(out, duration, width, height):
+    """The first training's datasets, acquired in process (labelled from each layout itself)."""
+    from semantic_map_navigation.closed_loop import RoundOptions, acquire_from_map
+    from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions
+    from semantic_map_navigation.rearrange import rearrange
+    from semantic_map_navigation.world import load_world
+    base = ROOT / "worlds" / "room73b2.yaml"
+    directories = []
+    for seed, robot in FIRST_TRAINING:
+        directory = os.path.join(out, f"train_{seed or 'original'}")
+        directories.append(directory)
+        if os.path.exists(os.path.join(directory, "dataset.yaml")):
+            continue
+        world_file = str(base)
+        if seed is not None:
+            world_file = os.path.join(out, f"room_{seed}.yaml")
+            rearrange(load_world(base), seed).save(world_file)
+        options = RoundOptions(width=width, height=height, acquisition=AcquisitionOptions(duration=duration, seed=7))
+        report = acquire_from_map(world_file, world_file, robot, directory, options)
+        print(f"  first training, {seed or 'original'} ({robot}): {report.line()}", flush=True)
+    return directories
+
+
+def label_quality(directory, class_count):
+    from semantic_map_navigation.dataset.quality import grade
+    from semantic_map_navigation.segmentation.data import load_frames
+    frames, _ = load_frames([directory], ground_truth=True)
+    graded = grade(((labels, gt) for _, _, labels, gt in frames if gt is not None), class_count)
+    return float(np.nanmean(graded["iou"][1:])), graded["bad_share"]
+
+
+def fetch(model, layout_file, robot, seed):
+    from semantic_map_navigation.robot_profile import load_profile
+    from semantic_map_navigation.segmentation.inference import Segmenter
+    from semantic_map_navigation.tasks.fetch_can import run_fetch_can
+    from semantic_map_navigation.world import load_world
+    annotated = load_world(ROOT / "worlds" / "room73b2.yaml")
+    return run_fetch_can(annotated, load_world(layout_file), load_profile(robot), "semantic",
+                         Segmenter.from_checkpoint(model), "model", seed=seed)
+
+
+def mean_iu(model, layout_file, robot, frames, seed):
+    from semantic_map_navigation.segmentation.inference import Segmenter
+    from semantic_map_navigation.segmentation.metrics import label_accuracy_score
+    from semantic_map_navigation.segmentation.sim_evaluation import grade
+    segmenter = Segmenter.from_checkpoint(model)
+    return label_accuracy_score(grade(segmenter, layout_file, robot, frames, 320, 240, seed))[2]
+
+
+def run_robot(job):
+    import torch
+    from semantic_map_navigation.closed_loop import RoundOptions, acquire_from_map, run_round
+    from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions
+    from semantic_map_navigation.rearrange import rearrange
+    from semantic_map_navigation.world import load_world
+    robot, args, old = job
+    torch.set_num_threads(args.threads)
+    out = os.path.join(args.output, robot)
+    os.makedirs(out, exist_ok=True)
+    base = load_world(ROOT / "worlds" / "room73b2.yaml")
+    layouts = []
+    for seed in range(args.first_seed, args.first_seed + args.rounds + 1):  # one more: the not yet visited
+        path = os.path.join(out, f"layout_{seed}.yaml")
+        rearrange(base, seed).save(path)
+        layouts.append((seed, path))
+    model = str(args.model)
+    datasets = list(old)
+    rows = []
+    for k in range(args.rounds):
+        seed, layout = layouts[k]
+        _, next_layout = layouts[k + 1]
+        started = time.perf_counter()
+        round_dir = os.path.join(out, f"round_{k + 1}")
+        if os.path.exists(round_dir):
+            shutil.rmtree(round_dir)
+        os.makedirs(round_dir)
+        before = fetch(model, layout, robot, seed)
+        saved_map = os.path.join(round_dir, "map.yaml")
+        before.semantic_map.save(saved_map)
+        options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k,
+                               acquisition=AcquisitionOptions(duration=args.duration, seed=k))
+        next_model = os.path.join(round_dir, "next.pt")
+        report = run_round(saved_map, layout, robot, model, datasets, round_dir, next_model, options)
+        world_labelled = os.path.join(round_dir, "frames_from_true_layout")
+        acquire_from_map(layout, layout, robot, world_labelled, options)
+        class_count = len(base.classes)
+        map_quality, world_quality = label_quality(report.frames_dir, class_count), label_quality(world_labelled, class_count)
+        iu = {name: mean_iu(m, path, robot, args.frames, 7) for name, m, path in
+              (("own_before", model, layout), ("own_after", next_model, layout),
+               ("next_before", model, next_layout), ("next_after", next_model, next_layout))}
+        after = fetch(next_model, layout, robot, seed)
+        rows.append(dict(round=k + 1, seed=seed, ok_before=before.succeeded, ok_after=after.succeeded,
+                         kept=report.acquisition.kept, map_label_iou=map_quality[0], world_label_iou=world_quality[0],
+                         map_bad=map_quality[1], world_bad=world_quality[1], wall=time.perf_counter() - started, **iu))
+        print(f"  {robot} round {k + 1} (layout {seed}): mean IU {iu['own_before']:.3f} -> {iu['own_after']:.3f}, "
+              f"next layout {iu['next_before']:.3f} -> {iu['next_after']:.3f}; fetch-can "
+              f"{'ok' if before.succeeded else 'failed'} -> {'ok' if after.succeeded else 'failed'}; "
+              f"{report.acquisition.kept} frames; {rows[-1]['wall']:.0f} s", flush=True)
+        datasets.append(report.frames_dir)
+        model = next_model
+    return robot, rows
+
+
+def plot(results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from semantic_map_navigation.atomic_file import replace_atomically
+    figure, axes = plt.subplots(1, len(results), figsize=(5.5 * len(results), 3.8), squeeze=False)
+    for axis, (robot, rows) in zip(axes[0], results):
+        rounds = [r["round"] for r in rows]
+        axis.plot(rounds, [r["own_before"] for r in rows], "o--", label="its layout, before the round")
+        axis.plot(rounds, [r["own_after"] for r in rows], "o-", label="its layout, after the round")
+        axis.plot(rounds, [r["next_before"] for r in rows], "s:", label="next layout (not yet visited), before")
+        axis.set_title(f"{robot}: ground-truth mean IU per round")
+        axis.set_xlabel("round (a new layout each)")
+        axis.set_ylim(0, 1)
+        axis.set_xticks(rounds)
+        axis.legend(fontsize=7)
+    figure.tight_layout()
+    replace_atomically(path, lambda temporary: figure.savefig(temporary, dpi=90), suffix=".png")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("-o", "--output", required=True)
+    parser.add_argument("--first-seed", type=int, default=3100)
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--robots", nargs="+", default=["pr2", "hrp2"])
+    parser.add_argument("--model", default=str(ROOT / "models" / "compact_room73b2.pt"))
+    parser.add_argument("--duration", type=float, default=300.0, help="sim seconds of acquisition per round")
+    parser.add_argument("--iterations", type=int, default=1000, help="fine-tuning iterations per round")
+    parser.add_argument("--lr", type=float, default=5e-4)
+    parser.add_argument("--frames", type=int, default=60, help="frames per mean IU")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
+    args = parser.parse_args()
+    os.makedirs(args.output, exist_ok=True)
+    started = time.perf_counter()
+    old = first_training_frames(os.path.join(args.output, "first_training"), 300.0, 320, 240)
+    with Pool(len(args.robots)) as pool:
+        results = pool.map(run_robot, [(robot, args, old) for robot in args.robots], chunksize=1)
+    print(f"\n{args.rounds} rounds per robot in {time.perf_counter() - started:.0f} s wall; layouts "
+          f"{args.first_seed}-{args.first_seed + args.rounds - 1} (+{args.first_seed + args.rounds} not yet visited); "
+          f"{args.iterations} fine-tuning iterations, {args.duration:.0f} s acquisition per round\n")
+    print("| robot | round | layout | mean IU before -> after (its layout) | next layout before -> after | "
+          "fetch-can before -> after | frames | label IoU from map / from true layout |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for robot, rows in results:
+        for r in rows:
+            print(f"| {robot} | {r['round']} | {r['seed']} | {r['own_before']:.3f} -> {r['own_after']:.3f} "
+                  f"({r['own_after'] - r['own_before']:+.3f}) | {r['next_before']:.3f} -> {r['next_after']:.3f} | "
+                  f"{'ok' if r['ok_before'] else 'failed'} -> {'ok' if r['ok_after'] else 'failed'} | {r['kept']} | "
+                  f"{r['map_label_iou']:.3f} / {r['world_label_iou']:.3f} |")
+    for robot, rows in results:
+        gain = np.mean([r["own_after"] - r["own_before"] for r in rows])
+        print(f"{robot}: mean gain in its layout {gain:+.3f}; fetch-can {sum(r['ok_before'] for r in rows)}/{len(rows)} "
+              f"before, {sum(r['ok_after'] for r in rows)}/{len(rows)} after; label IoU map {np.mean([r['map_label_iou'] for r in rows]):.3f}"
+              f" vs true layout {np.mean([r['world_label_iou'] for r in rows]):.3f}")
+    png = os.path.join(args.output, "closed_loop_iu.png")
+    plot(results, png)
+    print(f"plot: {png}")
+
+
+if __name__ == "__main__":
+    main()

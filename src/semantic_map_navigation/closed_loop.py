@@ -1,0 +1,118 @@
+"""One round of the paper's closed loop (its Fig. 1): the semantic map saved at the end of a task in
+a new layout is the annotated world that labels the robot's next frames there; the current model
+is fine-tuned on the old frames plus these; the next model is saved (atomically), and the next
+round starts from it.  The labels come from the map only, never from the simulator's truth, so a
+map that failed to relocate an object teaches the model its mistake, as it would on the robot."""
+import os
+import shutil
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .atomic_file import replace_atomically
+from .dataset.frame_filter import FrameFilter
+from .dataset.sim_acquisition import AcquisitionOptions, acquire_in_sim
+from .dataset.writer import DatasetError, DatasetWriter, read_dataset, world_digest
+from .robot_profile import load_profile
+from .segmentation.checkpoint import load_checkpoint
+from .segmentation.data import load_frames, split
+from .segmentation.train import Trainer, TrainOptions
+from .sim.simulator import SimConfig
+from .world import load_world
+
+
+class RoundError(RuntimeError):
+    """A round that cannot produce a next model (no frames, classes that disagree)."""
+
+
+@dataclass
+class RoundOptions:
+    iterations: int = 1000  # fine-tuning iterations
+    interval: int = 100  # validation (and best-checkpoint) interval
+    lr: float = 5e-4
+    batch_size: int = 8
+    seed: int = 0
+    max_size: int = 500  # frames scaled to at most this, as train_fcn --max-size
+    validation_share: float = 0.2
+    # Share of each batch drawn from this round's frames: the new layout is what the round is for,
+    # while the old frames keep the model from forgetting the others (no share: uniform over all).
+    new_share: float = 0.5
+    width: int = 320
+    height: int = 240
+    acquisition: AcquisitionOptions = field(default_factory=AcquisitionOptions)
+
+
+@dataclass
+class RoundReport:
+    frames_dir: str
+    acquisition: object  # sim_acquisition.AcquisitionReport, or None when the frames were acquired elsewhere
+    train_frames: int
+    val_frames: int
+    best_val_mean_iu: float  # on the self-labelled validation split
+    next_model: str
+
+
+def acquire_from_map(saved_map, layout, robot, frames_dir, options=None):
+    """Move around `layout` (the world the simulator renders) labelling frames from the saved map
+    `saved_map` into `frames_dir`.  Returns the AcquisitionReport; RoundError when nothing was kept."""
+    options = options or RoundOptions()
+    annotated, real = load_world(saved_map), load_world(layout)
+    frame_filter = FrameFilter()
+    writer = DatasetWriter(frames_dir, annotated.classes, frame_filter.options,
+                           source=f"sim_acquisition: {os.path.basename(layout)}, labelled from {os.path.basename(saved_map)}",
+                           labeller="points", world_digest=world_digest(saved_map))
+    config = SimConfig(width=options.width, height=options.height, seed=options.acquisition.seed)
+    report = acquire_in_sim(real, annotated, load_profile(robot), writer, options.acquisition, config, frame_filter)
+    if report.kept == 0:
+        writer.discard_if_empty()
+        raise RoundError(f"{layout}: the acquisition kept no frame ({report.line()})")
+    return report
+
+
+def fine_tune(model, datasets, training_dir, next_model, options=None):
+    """Fine-tune checkpoint `model` on `datasets` (the last one this round's) in `training_dir`; the
+    best checkpoint by validation mean IU is copied to `next_model` atomically.  Returns (train,
+    val, best): the frame counts and the best validation mean IU."""
+    options = options or RoundOptions()
+    _, state = load_checkpoint(model)
+    kind = state["input_kind"]
+    frames, class_names = load_frames(datasets, max_size=options.max_size, input_kind=kind)
+    _, new_names = read_dataset(datasets[-1])
+    new = {frame[0] for frame in frames[len(frames) - len(new_names):]}
+    if list(class_names) != list(state["class_names"]):
+        raise RoundError(f"{model}: trained for classes {state['class_names']}, the frames have {list(class_names)}")
+    train_frames, val_frames = split(frames, options.validation_share, options.seed)
+    if not train_frames or not val_frames:
+        raise RoundError(f"{len(frames)} frame(s) are too few to fine-tune on (training and validation need one each)")
+    os.makedirs(training_dir, exist_ok=True)
+    training = TrainOptions(model=state["model_name"], iterations=options.iterations, interval=options.interval,
+                            batch_size=options.batch_size, lr=options.lr, seed=options.seed, fine_tune=model,
+                            input_kind=kind, scale=tuple(state.get("training", {}).get("scale", (1.0, 1.0))))
+    weights = None
+    is_new = np.array([frame[0] in new for frame in train_frames])
+    if options.new_share is not None and 0 < is_new.sum() < len(train_frames):
+        weights = np.where(is_new, options.new_share / is_new.sum(), (1.0 - options.new_share) / (~is_new).sum())
+    best = Trainer(training, train_frames, val_frames, class_names, training_dir, progress=False,
+                   sample_weights=weights).run()
+    best_path = os.path.join(training_dir, "best.pt")
+    if not os.path.exists(best_path):
+        raise RoundError(f"{training_dir}: the fine-tune wrote no best.pt")
+    replace_atomically(next_model, lambda temporary: shutil.copyfile(best_path, temporary), suffix=".pt")
+    return len(train_frames), len(val_frames), best
+
+
+def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_model, options=None, frames_dir=None):
+    """One round.  With `frames_dir` given (frames acquired on the robot, labelled from the saved
+    map by acquisition.launch), the acquisition is skipped and those frames are used."""
+    options = options or RoundOptions()
+    acquisition = None
+    if frames_dir is None:
+        frames_dir = os.path.join(work_dir, "frames")
+        if os.path.exists(frames_dir):
+            raise RoundError(f"{frames_dir}: exists already; a round acquires into a new directory")
+        acquisition = acquire_from_map(saved_map, layout, robot, frames_dir, options)
+    elif not os.path.isdir(frames_dir):
+        raise DatasetError(f"{frames_dir}: no such dataset directory")
+    train, val, best = fine_tune(model, list(old_datasets) + [frames_dir], os.path.join(work_dir, "training"),
+                                 next_model, options)
+    return RoundReport(frames_dir, acquisition, train, val, best, next_model)

@@ -1,0 +1,94 @@
+"""The closed loop's round: labels come from the saved map (never the truth), the next model is
+written atomically, and the next round starts from it."""
+import errno
+import shutil
+
+import numpy as np
+import pytest
+import torch
+
+from semantic_map_navigation.closed_loop import RoundError, RoundOptions, acquire_from_map, run_round
+from semantic_map_navigation.dataset.quality import confusion, scores
+from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions
+from semantic_map_navigation.geometry import Pose
+from semantic_map_navigation.segmentation.data import load_frames
+
+FRIDGE = "room73b2-hitachi-fiesta-refrigerator"
+
+
+def few_frames(duration=40.0, **training):
+    return RoundOptions(acquisition=AcquisitionOptions(duration=duration), max_size=96, interval=1, batch_size=2,
+                        **training)
+
+
+def fridge_scores(directory, class_id):
+    """(IoU, recall) of the frames' fridge labels against the simulator's truth."""
+    frames, _ = load_frames([directory], ground_truth=True)
+    histogram = sum(confusion(labels, gt, 5) for _, _, labels, gt in frames)
+    iou, _, recall = scores(histogram)
+    return iou[class_id], recall[class_id]
+
+
+def test_the_labels_follow_the_saved_map_and_not_the_truth(tmp_path, room, root):
+    layout = f"{root}/worlds/room73b2.yaml"  # where the fridge really stands
+    moved = room.copy()
+    fridge = moved.object(FRIDGE)
+    fridge.pose = Pose.from_xyz_yaw(fridge.pose.position[0], fridge.pose.position[1] - 1.6, 0.0, fridge.pose.yaw)
+    wrong_map = str(tmp_path / "map_fridge_moved.yaml")
+    moved.save(wrong_map)
+    fridge_id = room.class_id("refrigerator")
+    acquire_from_map(layout, layout, "pr2", str(tmp_path / "right"), few_frames())
+    acquire_from_map(wrong_map, layout, "pr2", str(tmp_path / "wrong"), few_frames())
+    right_iou, right_recall = fridge_scores(str(tmp_path / "right"), fridge_id)
+    wrong_iou, wrong_recall = fridge_scores(str(tmp_path / "wrong"), fridge_id)
+    assert right_iou > 0.7, "a map that is right labels the fridge where it stands"
+    assert wrong_recall < 0.2 and wrong_iou < 0.2, "the fridge moved in the map only is not labelled where it stands"
+
+
+def test_a_round_writes_the_next_model_and_the_next_round_starts_from_it(tmp_path, root):
+    world = f"{root}/worlds/room73b2.yaml"
+    first_model = f"{root}/models/compact_room73b2.pt"
+    first = run_round(world, world, "pr2", first_model, [], str(tmp_path / "round1"), str(tmp_path / "model1.pt"),
+                      few_frames(30.0, iterations=3, lr=1e-2))
+    assert first.acquisition.kept > 0 and first.train_frames > 0
+    # A learning rate of ~0 keeps the weights where the round started, so they show which model that was.
+    second = run_round(world, world, "pr2", first.next_model, [first.frames_dir], str(tmp_path / "round2"),
+                       str(tmp_path / "model2.pt"), few_frames(30.0, iterations=1, lr=1e-12, seed=1))
+    weights = [torch.load(path, weights_only=False)["state_dict"] for path in (first_model, first.next_model, second.next_model)]
+    learned = [k for k in weights[0] if "running_" not in k and "num_batches" not in k]  # batch norm's statistics move anyway
+    changed_by_first = max(float((weights[1][k] - weights[0][k]).abs().max()) for k in learned)
+    moved_by_second = max(float((weights[2][k] - weights[1][k]).abs().max()) for k in learned)
+    assert changed_by_first > 1e-4, "the first round trained"
+    assert moved_by_second < 1e-6, "the second round started from the first round's model"
+
+
+def test_a_failed_write_keeps_the_earlier_next_model(tmp_path, root, monkeypatch):
+    world = f"{root}/worlds/room73b2.yaml"
+    target = tmp_path / "next.pt"
+    target.write_bytes(b"the earlier model")
+
+    def disk_full(source, destination):
+        with open(destination, "wb") as stream:
+            stream.write(b"half")
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(shutil, "copyfile", disk_full)
+    with pytest.raises(OSError):
+        run_round(world, world, "pr2", f"{root}/models/compact_room73b2.pt", [], str(tmp_path / "round"), str(target),
+                  few_frames(20.0, iterations=1))
+    assert target.read_bytes() == b"the earlier model"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["next.pt", "round"], "no temporary file is left behind"
+
+
+def test_a_round_never_mixes_its_frames_into_an_earlier_acquisition(tmp_path, root):
+    world = f"{root}/worlds/room73b2.yaml"
+    (tmp_path / "round" / "frames").mkdir(parents=True)
+    with pytest.raises(RoundError, match="frames: exists already"):
+        run_round(world, world, "pr2", f"{root}/models/compact_room73b2.pt", [], str(tmp_path / "round"),
+                  str(tmp_path / "next.pt"), few_frames(20.0, iterations=1))
+
+
+def test_moving_around_alternates_the_pan_sweep():
+    from semantic_map_navigation.coverage import MovingAroundOptions, waypoint_views
+    views = waypoint_views(0.0, 0, MovingAroundOptions(headings=2, pan_angles=(-0.5, 0.5), tilt_angles=(0.3,)))
+    assert [heading for heading, _ in views] == pytest.approx([0.0, np.pi])
+    assert [looks for _, looks in views] == [[(-0.5, 0.3), (0.5, 0.3)], [(0.5, 0.3), (-0.5, 0.3)]]
