@@ -18,6 +18,7 @@ trained on (models/README.md).  Prints a table per robot and writes OUTPUT/close
 Run: ./with_env.sh python3 bench/bench_closed_loop.py --first-seed 3100 --rounds 5 -o /tmp/loop
 """
 import argparse
+import json
 import os
 import shutil
 import sys
@@ -86,7 +87,8 @@ def mean_iu(model, layout_file, robot, frames, seed):
 
 def run_robot(job):
     import torch
-    from semantic_map_navigation.closed_loop import RoundOptions, acquire_from_map, run_round
+    from semantic_map_navigation.closed_loop import RoundError, RoundOptions, acquire_from_map, run_round
+    from semantic_map_navigation.coverage import NoWaypoint
     from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions
     from semantic_map_navigation.rearrange import rearrange
     from semantic_map_navigation.world import load_world
@@ -117,7 +119,11 @@ def run_robot(job):
         options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k,
                                acquisition=AcquisitionOptions(duration=args.duration, seed=k))
         next_model = os.path.join(round_dir, "next.pt")
-        report = run_round(saved_map, layout, robot, model, datasets, round_dir, next_model, options)
+        try:
+            report = run_round(saved_map, layout, robot, model, datasets, round_dir, next_model, options)
+        except (RoundError, NoWaypoint) as error:  # the round is lost, the loop goes on with the same model
+            print(f"  {robot} round {k + 1} (layout {seed}): no round: {error}", flush=True)
+            continue
         world_labelled = os.path.join(round_dir, "frames_from_true_layout")
         acquire_from_map(layout, layout, robot, world_labelled, options)
         class_count = len(base.classes)
@@ -135,6 +141,8 @@ def run_robot(job):
               f"{report.acquisition.kept} frames; {rows[-1]['wall']:.0f} s", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
+        with open(os.path.join(out, "rounds.json"), "w") as stream:  # a bench's scratch record, rewritten each round
+            json.dump(rows, stream, indent=1)
     return robot, rows
 
 

@@ -2,7 +2,10 @@
 """Forward-pass frames per second of each segmentation model at QVGA and VGA, and training steps
 per second, on the CPU (and on CUDA when present).
 
-Run: ./with_env.sh python3 bench/bench_segmentation.py [--models compact fcn32s ...]"""
+With --checkpoints, also each checkpoint's whole Segmenter.predict at QVGA on the CPU, input
+preparation included (for an RGB-D model: the heights above the floor from the depth and the pose).
+
+Run: ./with_env.sh python3 bench/bench_segmentation.py [--models compact fcn32s ...] [--checkpoints CKPT ...]"""
 import argparse
 import time
 
@@ -24,11 +27,34 @@ def timed(function, repeats, device):
     return (time.perf_counter() - start) / repeats
 
 
+def checkpoint_line(path, repeats):
+    import numpy as np
+    from semantic_map_navigation.geometry import Pose
+    from semantic_map_navigation.robot_profile import load_profile
+    from semantic_map_navigation.segmentation.inference import Segmenter
+    from semantic_map_navigation.segmentation.inputs import heights_above_floor
+    segmenter = Segmenter.from_checkpoint(path)
+    camera = load_profile("pr2").camera.scaled(320, 240)
+    rng = np.random.default_rng(0)
+    bgr = rng.integers(0, 255, (240, 320, 3)).astype(np.uint8)
+    depth = rng.uniform(0.5, 4.0, (240, 320)).astype(np.float32)
+    pose = Pose.from_xyz_yaw(1.0, 1.0, 1.3, 0.3)
+
+    def predict():
+        heights = heights_above_floor(depth, camera, pose) if segmenter.needs_depth else None
+        segmenter.predict(bgr, depth=depth if segmenter.needs_depth else None, heights=heights)
+    seconds = timed(predict, repeats, torch.device("cpu"))
+    return f"{path}: {segmenter.input_kind} model, Segmenter.predict at QVGA on the CPU: {1.0 / seconds:.1f} fps"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--models", nargs="+", default=sorted(MODELS))
     parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument("--checkpoints", nargs="*", default=[])
     args = parser.parse_args()
+    for path in args.checkpoints:
+        print(checkpoint_line(path, args.repeats))
     devices = [torch.device("cpu")] + ([torch.device("cuda")] if torch.cuda.is_available() else [])
     print(f"torch {torch.__version__}, {torch.get_num_threads()} CPU threads")
     print(f"{'model':<9}{'device':>7}{'params':>9}{'QVGA fps':>10}{'VGA fps':>9}{'train steps/s':>15}")

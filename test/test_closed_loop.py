@@ -92,3 +92,16 @@ def test_moving_around_alternates_the_pan_sweep():
     views = waypoint_views(0.0, 0, MovingAroundOptions(headings=2, pan_angles=(-0.5, 0.5), tilt_angles=(0.3,)))
     assert [heading for heading, _ in views] == pytest.approx([0.0, np.pi])
     assert [looks for _, looks in views] == [[(-0.5, 0.3), (0.5, 0.3)], [(0.5, 0.3), (-0.5, 0.3)]]
+
+
+def test_a_map_that_blocks_the_start_still_gives_waypoints_to_move_around(room):
+    from semantic_map_navigation.coverage import NoWaypoint, coverage_waypoints, moving_around_waypoints
+    blocked = room.copy()
+    table = blocked.object("room73b2-karimoku-table")
+    start = blocked.robot_start.position
+    table.pose = Pose.from_xyz_yaw(start[0], start[1], 0.0, 0.0)  # a saved map that puts the table on the robot
+    with pytest.raises(NoWaypoint):
+        coverage_waypoints(blocked, 1.0, 0.35)
+    waypoints = moving_around_waypoints(blocked, 1.0, 0.35)
+    assert len(waypoints) >= 5
+    assert all(np.hypot(x - start[0], y - start[1]) > 0.5 for x, y, _ in waypoints), "none under the table"

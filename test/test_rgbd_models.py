@@ -92,3 +92,24 @@ def test_an_rgbd_model_trains_on_acquired_frames_and_says_so(tmp_path, root):
     with pytest.raises(CheckpointError, match="takes 'rgb' input, not 'rgbd'"):
         Trainer(TrainOptions(model="compact", input_kind="rgbd", fine_tune=f"{root}/models/compact_room73b2.pt"),
                 frames[:-2], frames[-2:], classes, str(tmp_path / "run2"), progress=False)
+
+
+def test_median_frequency_balancing_weights_the_small_classes_up():
+    from semantic_map_navigation.segmentation.train import median_frequency_weights
+    labels = np.zeros((10, 10), np.uint8)
+    labels[:, 8:] = 1  # 20 px
+    labels[0, :2] = 2  # 2 px
+    labels[9, :] = IGNORE  # not counted
+    frames = [("f", None, labels)]
+    frequency = np.array([70, 18, 2]) / 90.0  # row 9 ignored: class 0 keeps 70 px, class 1 18
+    expected = np.median(frequency) / frequency
+    assert median_frequency_weights(frames, 3).numpy() == pytest.approx(expected, rel=1e-5)
+    assert median_frequency_weights(frames, 3, power=0.5).numpy() == pytest.approx(np.sqrt(expected), rel=1e-5)
+
+
+def test_sample_weights_decide_which_frames_a_batch_draws(tmp_path):
+    frames = [(f"f{i}", np.full((16, 16, 3), 10 * i, np.uint8), np.zeros((16, 16), np.uint8)) for i in range(4)]
+    trainer = Trainer(TrainOptions(model="compact", batch_size=64, lr=1e-3), frames, frames[:1], CLASSES,
+                      str(tmp_path), progress=False, sample_weights=[0.0, 0.0, 0.0, 1.0])
+    drawn = np.random.default_rng(0).choice(len(frames), 64, p=trainer.sample_p)
+    assert set(drawn) == {3}

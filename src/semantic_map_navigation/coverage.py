@@ -15,11 +15,14 @@ class NoWaypoint(ValueError):
     """The robot can reach no point of the lattice from its start."""
 
 
-def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=MARGIN, seed=0):
+def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=MARGIN, seed=0, reachable_only=True):
     """Reachable free points on a `step` lattice, visited nearest-first from the robot's start,
-    each facing the centre of the room so the head sweep sees furniture rather than walls."""
+    each facing the centre of the room so the head sweep sees furniture rather than walls.
+    With `reachable_only` False, every point free for the robot counts, reachable or not."""
     grid = occupancy_grid(world)
-    reachable = grid.reachable_from(world.robot_start.position[:2], robot_radius + margin)
+    clearance = robot_radius + margin
+    reachable = (grid.reachable_from(world.robot_start.position[:2], clearance) if reachable_only
+                 else grid.free_for(clearance))
     xs = np.arange(world.bounds_min[0] + step / 2, world.bounds_max[0], step)
     ys = np.arange(world.bounds_min[1] + step / 2, world.bounds_max[1], step)
     candidates = np.array([[x, y] for x in xs for y in ys])
@@ -46,6 +49,17 @@ def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=MARGIN, seed=0
         yaw = np.arctan2(to_centre[1], to_centre[0]) + rng.uniform(-0.5, 0.5)
         out.append((float(points[i][0]), float(points[i][1]), float(yaw)))
     return out
+
+
+def moving_around_waypoints(world, step=1.0, robot_radius=0.35, seed=0):
+    """The waypoints moving around drives to in `world`, its annotated world.  A semantic map saved
+    after a task (the closed loop) may put an object, wrongly, where the robot starts; then every
+    point free in the map is taken, and move_base, which sees the real room, skips those it cannot
+    reach.  NoWaypoint only when the map has no free point at all."""
+    try:
+        return coverage_waypoints(world, step, robot_radius, seed=seed)
+    except NoWaypoint:
+        return coverage_waypoints(world, step, robot_radius, seed=seed, reachable_only=False)
 
 
 @dataclass

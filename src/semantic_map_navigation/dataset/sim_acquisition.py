@@ -15,7 +15,7 @@ from typing import Optional
 import numpy as np
 
 from ..camera_geometry import depth_to_points
-from ..coverage import MovingAroundOptions, coverage_waypoints, head_move_time, waypoint_views
+from ..coverage import MovingAroundOptions, head_move_time, moving_around_waypoints, waypoint_views
 from ..geometry import Pose
 from ..sim.appearance import AppearanceOptions, randomised_light, randomised_world
 from ..sim.planner import PlanningError
@@ -160,7 +160,7 @@ def acquire_in_sim(real_world, annotated_world, profile, writer, options=None, s
     sim = Simulator(real_world, profile, sim_config)
     collector = Collector(writer, frame_filter or FrameFilter(), labeller_options, method)
     boxes = world_label_boxes(annotated_world, options.padding_factor)
-    waypoints = coverage_waypoints(annotated_world, options.moving.grid_step, profile.base_radius, seed=options.seed)
+    waypoints = moving_around_waypoints(annotated_world, options.moving.grid_step, profile.base_radius, options.seed)
     acquisition = _Acquisition(sim, collector, boxes, options)
     start = time.perf_counter()
     acquisition.move_around(waypoints)

@@ -40,6 +40,7 @@ class TrainOptions:
     fine_tune: str = ""  # a checkpoint of this package whose weights the run starts from (fresh optimizer)
     input_kind: str = "rgb"  # "rgb" | "rgbd" (segmentation/inputs.py); RGB-D for the compact model only
     scale: tuple = (1.0, 1.0)  # random scale range of the augmentation (crop or pad back to size)
+    balance_classes: float = 0.0  # power of the median frequency balancing weights (0: off, 1: SegNet's)
 
 
 def clip_gradients(model, max_norm):
@@ -60,6 +61,21 @@ def fine_tune_weights(path, model_name, class_names, input_kind="rgb"):
 
 def device_for(rank=0):
     return torch.device(f"cuda:{rank % torch.cuda.device_count()}") if torch.cuda.is_available() else torch.device("cpu")
+
+
+def median_frequency_weights(frames, class_count, power=1.0):
+    """Loss weights (median(freq) / freq_c) ** power over the frames' labelled pixels (SegNet's
+    median frequency balancing at power 1), so that the background, most of every image, does not
+    drown the objects (a door in a wall was otherwise never predicted)."""
+    counts = np.zeros(class_count)
+    for frame in frames:
+        labels = frame[2]
+        counts += np.bincount(labels[labels != IGNORE].ravel(), minlength=class_count)[:class_count]
+    frequency = counts / max(counts.sum(), 1.0)
+    present = frequency > 0
+    weights = np.ones(class_count)
+    weights[present] = (np.median(frequency[present]) / frequency[present]) ** power
+    return torch.tensor(weights, dtype=torch.float32)
 
 
 def model_kwargs(options):
@@ -149,6 +165,9 @@ class Trainer:
             self.network = torch.nn.parallel.DistributedDataParallel(
                 self.model, device_ids=[self.device.index] if self.device.type == "cuda" else None)
         self.augment = Augmenter(options.flip, options.jitter, seed=options.seed + self.rank, scale=options.scale)
+        self.class_weights = (median_frequency_weights(train_frames, len(self.class_names),
+                                                       options.balance_classes).to(self.device)
+                              if options.balance_classes > 0 else None)
         self.progress = progress and self.rank == 0
         self.last_gradient_norm = float("nan")
 
@@ -173,7 +192,7 @@ class Trainer:
         images, labels = batch(self.train_frames, indices, self.augment, self.mean, self.std)
         images, labels = images.to(self.device), labels.to(self.device)
         logits = self.network(images)
-        loss = F.cross_entropy(logits, labels, ignore_index=IGNORE)
+        loss = F.cross_entropy(logits, labels, weight=self.class_weights, ignore_index=IGNORE)
         self.optimizer.zero_grad(set_to_none=True)
         loss.backward()
         self.last_gradient_norm = clip_gradients(self.model, self.options.clip_norm)
