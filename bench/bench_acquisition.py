@@ -2,7 +2,7 @@
 """Acquisition speed at QVGA: frames kept per wall second and sim seconds per wall second, in process
 (dataset/sim_acquisition.py, what sim_acquisition and closed_loop_round run) and, with
 --through-ros, through acquisition.launch with the simulator at full speed, on the same world, robot
-and seed; with the label quality (object-class IoU of the self-labels against the truth) of both.
+and seed; with the label quality of both (label_quality's mean IoU against the truth).
 
 Run: ./with_env.sh python3 bench/bench_acquisition.py [--duration 300] [--through-ros]"""
 import argparse
@@ -19,15 +19,14 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from semantic_map_navigation.closed_loop import RoundOptions, acquire_from_map  # noqa: E402
-from semantic_map_navigation.dataset.quality import grade  # noqa: E402
+from semantic_map_navigation.dataset.quality import grade_dataset  # noqa: E402
 from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions  # noqa: E402
 from semantic_map_navigation.dataset.writer import read_dataset  # noqa: E402
-from semantic_map_navigation.segmentation.data import load_frames  # noqa: E402
 
 
-def label_iou(directory, class_count=5):
-    frames, _ = load_frames([directory], ground_truth=True)
-    return float(np.nanmean(grade(((labels, gt) for _, _, labels, gt in frames if gt is not None), class_count)["iou"][1:]))
+def label_iou(directory):
+    """label_quality's mean IoU of the self-labels against the truth (every class, background included)."""
+    return float(np.nanmean(grade_dataset(directory)["iou"]))
 
 
 def through_ros(world, robot, duration, seed, save_dir, port):

@@ -9,7 +9,7 @@ Round k, in a new layout L_k (a rearrangement of room 73B2):
      every round's; the next model is written;
   3. ground-truth mean IU of the model before and after, in L_k and in L_{k+1} (not yet visited);
   4. fetch-can in L_k again with the next model (the "after" success);
-  5. label quality (object-class IoU against the truth) of the map-labelled frames, and of frames
+  5. label quality (label_quality's mean IoU against the truth, every class) of the map-labelled frames, and of frames
      of the same poses labelled from the true layout instead (the same acquisition, seeded alike).
 
 The first training's frames are re-acquired in process from the layouts the shipped model was
@@ -59,12 +59,11 @@ def first_training_frames(out, duration, width, height):
     return directories
 
 
-def label_quality(directory, class_count):
-    from semantic_map_navigation.dataset.quality import grade
-    from semantic_map_navigation.segmentation.data import load_frames
-    frames, _ = load_frames([directory], ground_truth=True)
-    graded = grade(((labels, gt) for _, _, labels, gt in frames if gt is not None), class_count)
-    return float(np.nanmean(graded["iou"][1:])), graded["bad_share"]
+def label_quality(directory):
+    """(label_quality's mean IoU of the labels against the truth, every class; share of badly labelled frames)."""
+    from semantic_map_navigation.dataset.quality import grade_dataset
+    graded = grade_dataset(directory)
+    return float(np.nanmean(graded["iou"])), graded["bad_share"]
 
 
 def fetch(model, layout_file, robot, seed):
@@ -126,8 +125,7 @@ def run_robot(job):
             continue
         world_labelled = os.path.join(round_dir, "frames_from_true_layout")
         acquire_from_map(layout, layout, robot, world_labelled, options)
-        class_count = len(base.classes)
-        map_quality, world_quality = label_quality(report.frames_dir, class_count), label_quality(world_labelled, class_count)
+        map_quality, world_quality = label_quality(report.frames_dir), label_quality(world_labelled)
         iu = {name: mean_iu(m, path, robot, args.frames, 7) for name, m, path in
               (("own_before", model, layout), ("own_after", next_model, layout),
                ("next_before", model, next_layout), ("next_after", next_model, next_layout))}

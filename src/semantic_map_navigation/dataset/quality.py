@@ -1,7 +1,10 @@
 """How good self-generated labels are, graded against the simulator's true labels."""
+import os
+
 import numpy as np
 
 from .labeller import IGNORE
+from .writer import DatasetError, load_frame, read_dataset
 
 
 def confusion(labels, truth, class_count):
@@ -43,3 +46,24 @@ def grade(frames, class_count, min_iou=0.5):
     return {"frames": total, "iou": iou, "precision": precision, "recall": recall,
             "bad_share": bad / total if total else float("nan"),
             "ignored_share": ignored / pixels if pixels else float("nan")}
+
+
+def graded_frames(directory, names):
+    """Frames with a gt_label.png beside them; raises when none has one."""
+    graded = [n for n in names if os.path.exists(os.path.join(directory, n, "gt_label.png"))]
+    if not graded:
+        raise DatasetError(f"{directory}: no frame has a gt_label.png (record the sim's /sim/ground_truth/label)")
+    return graded
+
+
+def frames_of(directory, names):
+    """(labels, truth) of each named frame of a dataset directory."""
+    for name in names:
+        frame = load_frame(directory, name, ground_truth=True)
+        yield frame["labels"], frame["gt_labels"]
+
+
+def grade_dataset(directory, min_iou=0.5):
+    """grade() of every frame of a dataset directory that has its ground truth."""
+    meta, names = read_dataset(directory)
+    return grade(frames_of(directory, graded_frames(directory, names)), len(meta["class_names"]), min_iou)
