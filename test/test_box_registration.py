@@ -81,6 +81,25 @@ def test_the_fridge_is_found_within_2_cm_and_2_deg(worlds, robot, bearing_deg):
             assert distance <= 0.02 and yaw <= 2.0, (world.name, robot, bearing_deg, dx, dy, dyaw, distance, yaw)
 
 
+@pytest.mark.parametrize("robot", ["pr2", "hrp2"])
+def test_a_wall_beside_the_fridge_does_not_pull_it(room, robot):
+    """Regression (tuning layout 1086): the fridge stood 17 cm from a side wall.  Matched with the
+    fridge's hidden side (and the edge of its front), the wall pulled every registration against
+    it, 13 to 23 cm off, from the stand-off and from the spot alike, and the door never opened."""
+    rng = np.random.default_rng(4)
+    world = room.copy()
+    for gap in (0.17, 0.2, 0.23):  # the room's wall is at y = -1.6; the fridge is 0.54 m wide
+        world.object(FRIDGE).pose = Pose.from_xyz_yaw(0.43, -1.6 + 0.27 + gap, 0.0, np.radians(0.7))
+        truth = world.object_pose(FRIDGE)
+        for distance_off in (1.0, 1.6):
+            points, viewpoint = view(world, robot, FRIDGE, 0.0, distance_off, rng)
+            for dx, dy, dyaw in ((0.0, 0.0, 2.0), (0.0, -0.1, 2.0), (0.03, 0.05, -3.0)):
+                result = register_box(points, world.object(FRIDGE), off(truth, dx, dy, dyaw), viewpoint)
+                assert result.pose is not None, result.reason
+                distance, yaw = errors(result, truth)
+                assert distance <= 0.02 and yaw <= 2.0, (gap, distance_off, dx, dy, dyaw, distance, yaw)
+
+
 def test_a_fridge_seen_from_its_side_and_estimated_90_deg_off_is_turned_back(worlds):
     """In rearranged rooms objects stand apart, so a view from the side shows a side face.  (In the
     original room furniture flanks the fridge and only its front shows: a face of 0.54 m fits its

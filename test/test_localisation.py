@@ -131,3 +131,40 @@ def test_clustering_backends_agree():
     for clusters in (euclidean_clusters(points, 0.1), dbscan_clusters(points, 0.1), voxel_clusters(points, 0.1)):
         assert [len(c) for c in clusters] == [400, 300]
         assert clusters[0].max() < 400 <= clusters[1].min()
+
+
+def table_world(x, y, yaw):
+    """A table (an open frame: its top on four legs) in a world whose only class it is."""
+    half_x, half_y, height = 0.4, 0.625, 0.7
+    legs = [{"name": f"leg-{i}", "box": {"min": [sx * half_x - 0.05 * (sx > 0), sy * half_y - 0.05 * (sy > 0), 0.0],
+                                         "max": [sx * half_x + 0.05 * (sx < 0), sy * half_y + 0.05 * (sy < 0), 0.67]}}
+            for i, (sx, sy) in enumerate([(-1, -1), (1, -1), (-1, 1), (1, 1)])]
+    table = {"name": "table", "class": "table", "pose": {"position": [x, y, 0.0], "yaw": yaw},
+             "box": {"min": [-half_x, -half_y, 0.0], "max": [half_x, half_y, height]},
+             "parts": [{"name": "top", "box": {"min": [-half_x, -half_y, 0.67], "max": [half_x, half_y, height]}}] + legs}
+    floor = {"name": "floor", "class": None, "pose": {"position": [0, 0, 0]},
+             "box": {"min": [-10, -10, -0.02], "max": [10, 10, 0.0]}}
+    return world_from_dict({"format_version": 1, "name": "t", "frame_id": "map", "classes": ["background", "table"],
+                            "symmetric_classes": ["table"], "bounds": {"min": [-10, -10], "max": [10, 10]},
+                            "objects": [table, floor]})
+
+
+def test_a_table_cut_by_the_bottom_border_grows_towards_the_camera():
+    # A humanoid's camera 1.44 m up, looking 2 m ahead, 1 m from a table's centre: the view shows
+    # the far part of the top; the near part lies under the image.  Grown away from the camera, the
+    # completed table would stand about 0.4 m too far.
+    world = table_world(1.0, 0.0, 0.0)
+    result = run(world, camera_at(0.0, 0.0, 1.44, 0.0, pitch=np.arctan2(0.74, 2.0)))
+    assert len(result.detections) == 1
+    detection = result.detections[0]
+    assert detection.truncated and min(detection.box.dimensions[:2]) < 0.8 - 0.1  # its near part is cut off
+    np.testing.assert_allclose(detection.completed.pose.position[:2], [1.0, 0.0], atol=0.06)
+
+
+def test_a_fridge_cut_by_the_bottom_border_still_grows_away_from_the_camera():
+    # A closed cabinet shows its front face, cut below: its hidden part is behind that face.
+    world = world_with([(1.3, 0.0, np.pi)])
+    result = run(world, camera_at(0.0, 0.0, 1.44, 0.0, pitch=np.radians(15.0)))
+    assert len(result.detections) == 1
+    assert result.detections[0].truncated
+    np.testing.assert_allclose(result.detections[0].completed.pose.position[:2], [1.3, 0.0], atol=0.05)

@@ -186,6 +186,16 @@ def test_a_detection_where_the_object_cannot_stand_is_rejected(world):
     assert semantic_map.object_pose(FRIDGE).position == pytest.approx(before)
 
 
+def test_a_fridge_by_the_wall_seen_on_drifted_odometry_still_counts(world):
+    # The humanoid's belief drifts: the fridge by the x = 6.1 wall is seen 0.33 m farther out,
+    # its back through the wall, its centre still in the room.  A wall labelled fridge is completed
+    # wholly behind the wall (the test above); this one is the fridge.
+    semantic_map = SemanticMap(world)
+    report = semantic_map.observe([seen("refrigerator", 6.05, 1.48, np.pi, confidence=1.0)], stamp=1.0)
+    assert report.rejected == [] and report.associated == {"0": FRIDGE}
+    assert semantic_map.object_pose(FRIDGE).position[0] > 5.72 + 0.05
+
+
 class _StopsShortRobot:
     """move_base that 'succeeds' 0.3 m short of goals near `blocked` (as navfn moves a goal that lies
     in an obstacle to free space nearby), and reaches every other goal."""

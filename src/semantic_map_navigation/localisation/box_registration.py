@@ -122,7 +122,32 @@ def closest_on_boxes(points, lows, highs):
     distance = np.linalg.norm(candidates - p, axis=2)  # (P, N)
     nearest = np.argmin(distance, axis=0)
     columns = np.arange(points.shape[0])
-    return candidates[nearest, columns], distance[nearest, columns]
+    return candidates[nearest, columns], distance[nearest, columns], nearest
+
+
+def surface_normals(points, radius=0.06, neighbours=20):
+    """Unit normals (N, 3) of points (N, 3) from their neighbours (Open3D), sign arbitrary."""
+    import open3d as o3d
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
+    cloud.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=neighbours))
+    return np.asarray(cloud.normals)
+
+
+def seen_matches(targets, boxes, lows, highs, camera_xy, normals, tolerance=1e-6, min_alignment=np.cos(np.radians(45.0))):
+    """Whether each point may be matched with its nearest point on the shape, `targets` (N, 3) on
+    the surface of box `boxes` (N,): one face that target lies on (an edge has two) must be turned
+    towards the camera (x, y in the same frame; the top and bottom count, the camera's height is
+    not known here) and lie about parallel to the point's own surface (`normals`, N x 3).
+    Otherwise a wall 17 cm beside a fridge is matched to the fridge's hidden side, or to the edge
+    of its front, and pulls the fridge against it."""
+    low, high = lows[boxes], highs[boxes]
+    on_low, on_high = np.abs(targets - low) < tolerance, np.abs(targets - high) < tolerance
+    camera = np.append(np.asarray(camera_xy, float)[:2], np.nan)
+    with np.errstate(invalid="ignore"):
+        towards_low, towards_high = camera < low, camera > high  # (N, 3)
+    towards_low[:, 2] = towards_high[:, 2] = True
+    aligned = np.abs(normals) >= min_alignment  # (N, 3): the point's surface faces along that axis
+    return np.any(((on_low & towards_low) | (on_high & towards_high)) & aligned, axis=1)
 
 
 def _planar_step(points, targets, distance, damping=1e-4):
@@ -142,28 +167,43 @@ def _rotate(xy, angle):
     return xy @ np.array([[c, s], [-s, c]])  # rows rotated by +angle
 
 
-def _fit(points, lows, highs, options):
-    """ICP of the shape to `points` given in the hypothesised object frame.  Returns the points'
-    correction (angle, shift: p' = R p + t), the RMS and count of the matched points and a score."""
+def _seen_distances(current, lows, highs, camera, normals):
+    """Nearest points on the shape, their distances where the match can be what the camera saw
+    (seen_matches; infinite elsewhere; without a camera every match counts), and all distances."""
+    target, distance, boxes = closest_on_boxes(current, lows, highs)
+    seen = distance if camera is None else \
+        np.where(seen_matches(target, boxes, lows, highs, camera, normals), distance, np.inf)
+    return target, seen, distance
+
+
+def _fit(points, lows, highs, options, camera=None, normals=None):
+    """ICP of the shape to `points` given in the hypothesised object frame, seen from `camera` (x, y
+    in that frame, or None) with the points' surface `normals`.  Returns the points' correction
+    (angle, shift: p' = R p + t), the RMS and count of the matched points and a score."""
     angle, shift = 0.0, np.zeros(2)
     current = points.copy()
+    if camera is not None:
+        camera, normals = np.asarray(camera, float).copy(), np.asarray(normals, float).copy()
     for trim in options.trims:
         for _ in range(options.iterations):
-            target, distance = closest_on_boxes(current, lows, highs)
+            target, distance, _ = _seen_distances(current, lows, highs, camera, normals)
             matched = distance < trim
             if matched.sum() < 3:
                 return angle, shift, np.inf, 0, np.inf
             step_angle, step_shift = _planar_step(current[matched], target[matched], distance[matched])
             current[:, :2] = _rotate(current[:, :2], step_angle) + step_shift
+            if camera is not None:  # the camera and the surfaces turn with the points they saw
+                camera = _rotate(camera[None], step_angle)[0] + step_shift
+                normals[:, :2] = _rotate(normals[:, :2], step_angle)
             angle, shift = angle + step_angle, _rotate(shift[None], step_angle)[0] + step_shift
             if abs(step_angle) < 1e-5 and np.linalg.norm(step_shift) < 1e-5:
                 break
-    _, distance = closest_on_boxes(current, lows, highs)
+    _, distance, any_face = _seen_distances(current, lows, highs, camera, normals)
     matched = distance < options.trims[-1]
     rms = float(np.sqrt(np.mean(distance[matched] ** 2))) if matched.any() else np.inf
     # A hypothesis that leaves points unmatched (a face longer than the side it was put on) pays
-    # for each of them.
-    score = float(np.mean(np.minimum(distance, options.trims[-2]) ** 2))
+    # for each of them; the points by any face, seen or not, so that hypotheses compare alike.
+    score = float(np.mean(np.minimum(any_face, options.trims[-2]) ** 2))
     return angle, shift, rms, int(matched.sum()), score
 
 
@@ -237,13 +277,26 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     if len(chosen) < options.min_points:
         return Registration(None, np.inf, len(chosen), 0.0, 0.0,
                             f"{len(chosen)} points near the estimate (need {options.min_points})")
+    # Points are matched only where the shape's faces can be what the camera saw (seen_matches):
+    # beside a wall the fridge's hidden side, or the table top's far edge, would take the wall.
+    # A search of an open frame (the table's top) starts from poses so far off that the faces
+    # turned to the camera are not yet known; the polishing registration after it matches so.
+    closed = len(lows) == 1 and lows[0, 2] < options.floor_clearance
+    camera = None if viewpoint is None or (search and not closed) else \
+        estimate.inverse().transform_points(np.array([[viewpoint[0], viewpoint[1], 0.0]]))[0, :2]
+    normals = surface_normals(chosen) if camera is not None else None
     best = unturned = None
     fits = []
     for turn, start in _hypotheses(half, options, search):
         # points in the frame of the object moved by `start` and turned by `turn` about its centre
         hypothesis = chosen.copy()
         hypothesis[:, :2] = _rotate(chosen[:, :2] - start - centre, -turn) + centre
-        fit = (turn, start) + _fit(hypothesis, lows, highs, options)
+        seen_from = turned_normals = None
+        if camera is not None:
+            seen_from = _rotate((camera - start - centre)[None], -turn)[0] + centre
+            turned_normals = normals.copy()
+            turned_normals[:, :2] = _rotate(normals[:, :2], -turn)
+        fit = (turn, start) + _fit(hypothesis, lows, highs, options, seen_from, turned_normals)
         fits.append(fit)
         if turn == 0.0 and (unturned is None or fit[-1] < unturned[-1]):
             unturned = fit

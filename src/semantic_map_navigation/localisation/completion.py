@@ -13,6 +13,10 @@ the line of sight. With the class's footprint known (from the annotated world):
   completed box's bottom is put on it (z = 0 of the target frame).
 - A cluster cut by the image border (`truncated`) shows neither extent whole: its completion is
   a guess and its confidence is halved.
+- An open frame (a table, seen as its top) looked down on and cut by the image's bottom border
+  (`cut_below`) lost its near part, not its far one: the top's far edge is seen, so there the box
+  grows towards the camera.  (Grown away, a table 1 m in front of a robot looking ahead stands
+  half a metre too far, often in the wall behind it.)
 """
 from dataclasses import dataclass
 
@@ -60,9 +64,11 @@ def class_shapes(world):
     return shapes
 
 
-def complete(observed, camera_position, shape, point_count, truncated=False, full_tolerance=0.08):
+def complete(observed, camera_position, shape, point_count, truncated=False, full_tolerance=0.08, cut_below=False):
     """CompletedObject for an observed gravity-aligned box (target frame, z up, floor at z = 0)."""
     known = shape.dimensions
+    observed_top = observed.centre[2] + observed.dimensions[2] / 2.0
+    near_part_cut = cut_below and not shape.closed and camera_position[2] > observed_top
     centre_xy = observed.centre[:2]
     to_camera = camera_position[:2] - centre_xy
     view = to_camera / max(np.linalg.norm(to_camera), 1e-9)
@@ -95,9 +101,9 @@ def complete(observed, camera_position, shape, point_count, truncated=False, ful
         if known[axis] - seen[axis] <= full_tolerance:
             continue  # seen whole along this axis
         if camera_local[axis] < low:
-            centre_local[axis] = low + known[axis] / 2.0
+            centre_local[axis] = high - known[axis] / 2.0 if near_part_cut else low + known[axis] / 2.0
         elif camera_local[axis] > high:
-            centre_local[axis] = high - known[axis] / 2.0
+            centre_local[axis] = low + known[axis] / 2.0 if near_part_cut else high - known[axis] / 2.0
     centre = np.empty(3)
     centre[:2] = centre_xy + axes.T @ centre_local
     centre[2] = shape.box_offset[2]  # standing on the floor: the object's origin is at z = 0

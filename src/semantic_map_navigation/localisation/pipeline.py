@@ -28,6 +28,7 @@ class LocaliserOptions:
     clustering: str = "grid"  # grid (exact, fast) | pcl (full cloud) | open3d: the same partition
     cluster_leaf: float = 0.0  # m: > 0 clusters one point per voxel of this size instead (an approximation)
     check_class: bool = True  # drop detections whose size cannot be their class's (class_check.py)
+    cut_top_band: float = 0.1  # m under its top: where the bottom border must cut a cluster to cut its top
 
     def __post_init__(self):
         if self.clustering not in CLUSTERINGS:
@@ -145,21 +146,27 @@ class Localiser:
             clusters = cluster(class_points, options.tolerance, options.min_size, options.max_size)
         return clusters[:1] if options.keep == "largest" else clusters
 
-    def _detection(self, label, index, part, box, shape_check, labels_shape):
+    def _detection(self, label, index, part, box, shape_check, labels_shape, class_points):
         """The detection of one fitted piece, or None when its box is no box."""
         if box is None or not box.is_valid():
             return None
         height, width = labels_shape
         border = max(2, self._step())
         rows, cols = np.divmod(index[part], width)
-        truncated = bool(rows.min() < border or cols.min() < border or
-                         rows.max() >= height - border or cols.max() >= width - border)
+        on_bottom_border = rows >= height - border
+        truncated = bool(rows.min() < border or cols.min() < border or on_bottom_border.any() or
+                         cols.max() >= width - border)
+        # Cut below at its top: the bottom border runs through the top itself, not only through
+        # legs that reach down out of the view in front of a top seen whole.
+        top = box.centre[2] + box.dimensions[2] / 2.0
+        cut_below = bool(on_bottom_border.any() and
+                         class_points[part][on_bottom_border][:, 2].max() >= top - self.options.cut_top_band)
         detection = Detection(label, index[part], box, truncated=truncated)
         if label in self.shapes:
             detection.rejected = shape_check(box, label) or ""
             if not detection.rejected:
                 detection.completed = complete(box, shape_check.camera_position, self.shapes[label], len(part),
-                                               truncated)
+                                               truncated, cut_below=cut_below)
         return detection
 
     def process(self, labels, points, camera_pose):
@@ -185,7 +192,7 @@ class Localiser:
             for members in clusters:
                 members = self._below_class_top(class_points, members, label)
                 for part, box in self.split_oversized(class_points, class_normals, members, label):
-                    detection = self._detection(label, index, part, box, shape_check, labels.shape)
+                    detection = self._detection(label, index, part, box, shape_check, labels.shape, class_points)
                     if detection is not None:
                         (result.rejected if detection.rejected else result.detections).append(detection)
             lap("boxes")

@@ -46,7 +46,10 @@ class MapOptions:
     relocate_below: float = 0.35  # belief under which an object is taken to have moved
     miss_factor: float = 0.7  # belief kept after each frame that should have shown the object but did not
     min_support: int = 2  # sightings of a provisional instance before it can relocate a missing object
-    bounds_margin: float = 0.15  # m an observed footprint may stick out of the world's bounds
+    # m an observed footprint may stick out of the world's bounds, its centre staying inside: a
+    # robot on odometry alone (the humanoid) sees a fridge by a wall half a metre off after a few
+    # minutes, while a wall labelled fridge is completed behind the wall, centre and all.
+    bounds_margin: float = 0.4
     max_weight: float = 6.0  # cap, so a moved object's estimate still follows new evidence
     min_confidence: float = 0.1  # weaker detections (far, cut by the image border) are dropped
     relocate_confidence: float = 0.25  # a detection must be this sure to move an object or start one
@@ -138,16 +141,19 @@ class SemanticMap:
         return name
 
     def _fits(self, observation):
-        """Could an object of this class stand there: its footprint inside the room's free floor?
-        (Walls and doors look like a white fridge to the camera; a fridge cannot stand in a wall.)"""
+        """Could an object of this class stand there: its footprint's centre inside the room, the
+        rest no more than `bounds_margin` out?  (Walls and doors look like a white fridge to the
+        camera; a fridge cannot stand in a wall.)"""
         template = self._candidates(observation.class_name)
         if not template:
             return True
         obj = template[0]
         corners = np.array([[x, y, 0.0] for x in (obj.box_min[0], obj.box_max[0]) for y in (obj.box_min[1], obj.box_max[1])])
         footprint = observation.pose.transform_points(corners)[:, :2]
+        centre = footprint.mean(axis=0)
         margin = self.options.bounds_margin
-        return bool(np.all(footprint >= self.world.bounds_min - margin) and np.all(footprint <= self.world.bounds_max + margin))
+        return bool(np.all(centre >= self.world.bounds_min) and np.all(centre <= self.world.bounds_max) and
+                    np.all(footprint >= self.world.bounds_min - margin) and np.all(footprint <= self.world.bounds_max + margin))
 
     def _filter(self, name, observation):
         obj, track = self.world.object(name), self.tracks[name]

@@ -118,6 +118,7 @@ class FetchActions:
                     break
             x, y, yaw = self.robot.base_pose()
             looked_from.append((x, y))
+            LOG.info("look-around %s: turning around at (%.2f, %.2f)", name, x, y)
             for turn in range(int(round(2 * np.pi / options.look_around_step))):
                 if context.should_stop():
                     return False, "stopped"
