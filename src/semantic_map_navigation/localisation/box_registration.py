@@ -80,6 +80,12 @@ def shape_boxes(world_object, small_share=0.05, closed_coverage=0.5):
     return lows, highs
 
 
+def is_closed(lows, floor=0.05):
+    """Whether shape_boxes gave a closed cabinet: one box down to the floor (the fridge), not an
+    open frame (the table's top)."""
+    return len(lows) == 1 and lows[0, 2] < floor
+
+
 def shape_centre(lows, highs):
     """(half extents, centre) on the floor of the shape's envelope, in the object's frame: turns are
     about this centre, about which the shape is symmetric (not the object's box's, which a handle
@@ -281,8 +287,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     # beside a wall the fridge's hidden side, or the table top's far edge, would take the wall.
     # A search of an open frame (the table's top) starts from poses so far off that the faces
     # turned to the camera are not yet known; the polishing registration after it matches so.
-    closed = len(lows) == 1 and lows[0, 2] < options.floor_clearance
-    camera = None if viewpoint is None or (search and not closed) else \
+    camera = None if viewpoint is None or (search and not is_closed(lows)) else \
         estimate.inverse().transform_points(np.array([[viewpoint[0], viewpoint[1], 0.0]]))[0, :2]
     normals = surface_normals(chosen) if camera is not None else None
     best = unturned = None

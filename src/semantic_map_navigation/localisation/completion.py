@@ -24,7 +24,7 @@ import numpy as np
 
 from ..geometry import Pose, wrap_angle
 from .box_fit import Box
-from .box_registration import shape_boxes
+from .box_registration import is_closed, shape_boxes
 
 
 @dataclass
@@ -60,7 +60,7 @@ def class_shapes(world):
         if class_id not in shapes:
             lows, _ = shape_boxes(obj)
             shapes[class_id] = ClassShape(obj.dimensions.copy(), (obj.box_min + obj.box_max) / 2.0,
-                                          obj.class_name not in world.symmetric_classes, closed=len(lows) == 1 and lows[0, 2] < 0.05)
+                                          obj.class_name not in world.symmetric_classes, closed=is_closed(lows))
     return shapes
 
 
