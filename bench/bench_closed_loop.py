@@ -12,8 +12,8 @@ Round k, in a new layout L_k (a rearrangement of room 73B2):
   5. label quality (label_quality's mean IoU against the truth, every class) of the map-labelled frames, and of frames
      of the same poses labelled from the true layout instead (the same acquisition, seeded alike).
 
-The first training's frames are re-acquired in process from the layouts the shipped model was
-trained on (models/README.md).  Prints a table per robot and writes OUTPUT/closed_loop_iu.png.
+The first training's frames are re-acquired in process from the layouts the RGB model was trained on
+(models/README.md), or given with --first-training (the RGB-D model's fifty layouts).  Prints a table per robot and writes OUTPUT/closed_loop_iu.png.
 
 Run: ./with_env.sh python3 bench/bench_closed_loop.py --first-seed 3100 --rounds 5 -o /tmp/loop
 """
@@ -176,10 +176,15 @@ def main():
     parser.add_argument("--lr", type=float, default=5e-4)
     parser.add_argument("--frames", type=int, default=60, help="frames per mean IU")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
+    parser.add_argument("--first-training", nargs="+", metavar="DIR",
+                        help="the datasets --model was trained on (default: the RGB model's ten layouts, re-acquired)")
     args = parser.parse_args()
     os.makedirs(args.output, exist_ok=True)
     started = time.perf_counter()
-    old = first_training_frames(os.path.join(args.output, "first_training"), 300.0, 320, 240)
+    for directory in args.first_training or []:
+        if not os.path.exists(os.path.join(directory, "dataset.yaml")):
+            parser.error(f"--first-training: {directory} holds no dataset (no dataset.yaml)")
+    old = args.first_training or first_training_frames(os.path.join(args.output, "first_training"), 300.0, 320, 240)
     with Pool(len(args.robots)) as pool:
         results = pool.map(run_robot, [(robot, args, old) for robot in args.robots], chunksize=1)
     print(f"\n{args.rounds} rounds per robot in {time.perf_counter() - started:.0f} s wall; layouts "

@@ -21,6 +21,7 @@
        doc="package (OR, true angle) | jsk (camera_coords_change_trigger's rule: AND, raw quaternion difference, first frame kept)"/>
   <arg name="rule" default="" doc="or | and: overrides the preset's (package: or)"/>
   <arg name="record_ground_truth" default="$(arg sim)"/>
+  <arg name="correct_pose" default="true" doc="match each kept frame's cloud to the world before labelling (a drifting TF pose is corrected)"/>
   <arg name="record_bag" default="false"/>
   <arg name="bag" default="$(arg save_dir).bag"/>
   <arg name="width" default="640"/>
@@ -65,6 +66,7 @@
     <param name="preset" value="$(arg filter_preset)"/>
     <param if="$(eval arg('rule') != '')" name="rule" value="$(arg rule)"/>
     <param name="record_ground_truth" value="$(arg record_ground_truth)"/>
+    <param name="correct_pose" value="$(arg correct_pose)"/>
   </node>
 
   <node if="$(arg moving_around)" name="moving_around" pkg="semantic_map_navigation" type="moving_around"

@@ -99,6 +99,12 @@ class NodeParametersTest(unittest.TestCase):
                                 "_preset:=jsk", "_rule:=xor")
         self.assert_stops(result, "/col_b", "rule must be 'or' or 'and'")
 
+    def test_collector_refuses_pose_correction_without_a_world(self):
+        with tempfile.TemporaryDirectory() as directory:
+            result = self.start("dataset_collector", "col_c", "_class_names:=[background, thing]",
+                                f"_save_dir:={directory}/ds", "_correct_pose:=true")
+        self.assert_stops(result, "/col_c", "~correct_pose needs ~world")
+
 
 if __name__ == "__main__":
     rostest.rosrun("semantic_map_navigation", "node_parameters", NodeParametersTest, sys.argv)

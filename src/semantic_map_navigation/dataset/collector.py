@@ -47,13 +47,16 @@ def aligned_depth(points, camera):
 
 
 class Collector:
-    def __init__(self, writer, frame_filter=None, labeller_options=None, method="points"):
+    def __init__(self, writer, frame_filter=None, labeller_options=None, method="points", pose_correction=None):
+        """`pose_correction` (world_matching.PoseCorrection, optional): a drifting robot's camera
+        pose is corrected from each kept frame's cloud before the frame is labelled."""
         if method not in ("points", "boxes"):
             raise ValueError(f"labelling method must be 'points' or 'boxes', got '{method}'")
         self.writer = writer
         self.filter = frame_filter or FrameFilter()
         self.labeller_options = labeller_options or LabellerOptions()
         self.method = method
+        self.pose_correction = pose_correction
         self.counts = Counter()
         self.last_labels = None  # label image of the last kept frame
 
@@ -75,6 +78,9 @@ class Collector:
 
     def store(self, stamp_ns, camera_pose, boxes, frame, info):
         """Label and write a frame that `decide` kept."""
+        if self.pose_correction is not None:
+            self.pose_correction.update(frame.points, camera_pose)
+            camera_pose = self.pose_correction.corrected(camera_pose)
         try:
             labels = self.label(frame, camera_pose, boxes)
         except FrameInputError:
@@ -115,7 +121,12 @@ class Collector:
         return labels
 
     def summary(self):
-        return dict(self.counts)
+        """Frames read, kept and dropped by reason; with a pose correction, its frames corrected,
+        unmatched and refused (pose_*)."""
+        counts = dict(self.counts)
+        if self.pose_correction is not None:
+            counts.update({f"pose_{outcome}": n for outcome, n in self.pose_correction.counts.items()})
+        return counts
 
 
 __all__ = ["Collector", "DecodedFrame", "FrameInputError", "IGNORE", "NO_TF", "BAD_INPUT", "NO_BOXES"]

@@ -17,6 +17,7 @@ import numpy as np
 from ..camera_geometry import depth_to_points
 from ..coverage import MovingAroundOptions, head_move_time, moving_around_waypoints, waypoint_views
 from ..geometry import Pose
+from ..localisation.world_matching import PoseCorrection, WorldMatcher
 from ..sim.appearance import AppearanceOptions, randomised_light, randomised_world
 from ..sim.planner import PlanningError
 from ..sim.simulator import SimConfig, Simulator
@@ -34,6 +35,9 @@ class AcquisitionOptions:
     seed: int = 0  # the coverage waypoints' (moving_around's ~seed)
     moving: MovingAroundOptions = field(default_factory=MovingAroundOptions)
     appearance: Optional[AppearanceOptions] = None  # randomised colours and light (seeded by `seed`), or none
+    # Correct the believed camera pose from each kept frame against the annotated world before
+    # labelling (localisation/world_matching, dataset_collector's ~correct_pose).
+    correct_pose: bool = True
 
 
 @dataclass
@@ -158,7 +162,8 @@ def acquire_in_sim(real_world, annotated_world, profile, writer, options=None, s
         gain, tint = randomised_light(rng, options.appearance)
         sim_config = replace(sim_config, light_gain=gain, light_tint=tint)
     sim = Simulator(real_world, profile, sim_config)
-    collector = Collector(writer, frame_filter or FrameFilter(), labeller_options, method)
+    correction = PoseCorrection(WorldMatcher(annotated_world)) if options.correct_pose else None
+    collector = Collector(writer, frame_filter or FrameFilter(), labeller_options, method, correction)
     boxes = world_label_boxes(annotated_world, options.padding_factor)
     waypoints = moving_around_waypoints(annotated_world, options.moving.grid_step, profile.base_radius, options.seed)
     acquisition = _Acquisition(sim, collector, boxes, options)
