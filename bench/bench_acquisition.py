@@ -2,7 +2,8 @@
 """Acquisition speed at QVGA: frames kept per wall second and sim seconds per wall second, in process
 (dataset/sim_acquisition.py, what sim_acquisition and closed_loop_round run) and, with
 --through-ros, through acquisition.launch with the simulator at full speed, on the same world, robot
-and seed; with the label quality of both (label_quality's mean IoU against the truth).
+and seed; with the label quality of both (label_quality's mean IoU against the truth).  The
+baseline, in process with the pose correction off (--no-pose-correction), is measured in the same run.
 
 Run: ./with_env.sh python3 bench/bench_acquisition.py [--duration 300] [--through-ros]"""
 import argparse
@@ -54,12 +55,14 @@ def main():
     print("| --- | --- | --- | --- | --- | --- | --- |")
     with tempfile.TemporaryDirectory() as scratch:
         for index, robot in enumerate(args.robots):
-            directory = os.path.join(scratch, f"{robot}_in_process")
-            options = RoundOptions(acquisition=AcquisitionOptions(duration=args.duration, seed=args.seed))
-            report = acquire_from_map(args.world, args.world, robot, directory, options)
-            print(f"| {robot} | in process | {report.kept} | {report.wall_seconds:.1f} | "
-                  f"{report.sim_seconds / report.wall_seconds:.1f} | {report.kept / report.wall_seconds:.1f} | "
-                  f"{label_iou(directory):.3f} |", flush=True)
+            for correct, path in ((False, "in process, no pose correction (baseline)"), (True, "in process")):
+                directory = os.path.join(scratch, f"{robot}_in_process_{correct}")
+                options = RoundOptions(acquisition=AcquisitionOptions(duration=args.duration, seed=args.seed,
+                                                                      correct_pose=correct))
+                report = acquire_from_map(args.world, args.world, robot, directory, options)
+                print(f"| {robot} | {path} | {report.kept} | {report.wall_seconds:.1f} | "
+                      f"{report.sim_seconds / report.wall_seconds:.1f} | {report.kept / report.wall_seconds:.1f} | "
+                      f"{label_iou(directory):.3f} |", flush=True)
             if args.through_ros:
                 directory = os.path.join(scratch, f"{robot}_ros")
                 wall = through_ros(args.world, robot, args.duration, args.seed, directory, 11600 + index)

@@ -94,6 +94,14 @@ class AcquisitionTest(unittest.TestCase):
         frames, result = graded_iou(output)
         self.assertEqual(frames, kept)
         self.assertGreater(np.nanmean(result["iou"][1:]), self.min_iou, str(result["iou"]))
+        # The same bag with the pose correction: the same frames, each matched to the world, as good labels.
+        corrected = os.path.join(workdir, "corrected")
+        run = subprocess.run(["rosrun", "semantic_map_navigation", "bag_to_dataset", bag_path, corrected, "--world", world,
+                              "--correct-pose"], capture_output=True, text=True, timeout=120)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        self.assertEqual(int(re.search(r"kept (\d+)", run.stdout).group(1)), kept, run.stdout)
+        self.assertIn("pose_corrected", run.stdout)
+        self.assertGreater(np.nanmean(graded_iou(corrected)[1]["iou"][1:]), self.min_iou)
         # A bag without the image topic fails clearly and lists what it has.
         missing = subprocess.run(["rosrun", "semantic_map_navigation", "bag_to_dataset", bag_path, output, "--world",
                                   world, "--image", "/no/such/image"], capture_output=True, text=True, timeout=60)
