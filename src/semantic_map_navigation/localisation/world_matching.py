@@ -19,7 +19,7 @@ from typing import Optional
 import numpy as np
 import open3d as o3d
 
-from ..geometry import Pose
+from ..geometry import Pose, pose2d_to_matrix
 from ..sim.scene import RaycastScene
 
 
@@ -57,13 +57,10 @@ def planar_pose(correction):
     return Pose.from_matrix(matrix)
 
 
-def _rotation_about(angle, pivot, translation):
-    c, s = np.cos(angle), np.sin(angle)
-    rotation = np.array([[c, -s], [s, c]])
-    out = np.eye(3)
-    out[:2, :2] = rotation
-    out[:2, 2] = pivot - rotation @ pivot + translation
-    return out
+def _turn_about(angle, pivot, translation):
+    """(3, 3): a turn by `angle` about the map point `pivot`, then a shift by `translation`."""
+    return pose2d_to_matrix(pivot[0] + translation[0], pivot[1] + translation[1], angle) @ \
+        pose2d_to_matrix(-pivot[0], -pivot[1], 0.0)
 
 
 class WorldMatcher:
@@ -112,7 +109,7 @@ class WorldMatcher:
         frame's map position), onto the world's surfaces, or None when too few points lie near a
         wall-like surface."""
         options = self.options
-        points = np.asarray(points_map, dtype=float)
+        points = np.array(points_map, dtype=float)  # a copy: it is moved in place below
         camera = start_camera = np.asarray(camera, dtype=float)
         correction = np.eye(3)
         for _ in range(options.iterations):
@@ -127,7 +124,7 @@ class WorldMatcher:
             weights = np.minimum(1.0, options.huber_scale / np.maximum(np.abs(residual), 1e-9))  # Huber's
             hessian = jacobian.T @ (jacobian * weights[:, None]) + options.damping * len(residual) * np.eye(3)
             delta = np.linalg.solve(hessian, -jacobian.T @ (weights * residual))
-            update = _rotation_about(delta[2], pivot, delta[:2])
+            update = _turn_about(delta[2], pivot, delta[:2])
             points[:, :2] = points[:, :2] @ update[:2, :2].T + update[:2, 2]
             camera = np.append(update[:2, :2] @ camera[:2] + update[:2, 2], camera[2])
             correction = update @ correction
