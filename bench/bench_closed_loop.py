@@ -4,9 +4,10 @@
 Round k, in a new layout L_k (a rearrangement of room 73B2):
   1. fetch-can with the current model, from the original annotated world; the semantic map at the
      end is saved (the "before" success);
-  2. one closed-loop round (closed_loop.run_round, what closed_loop_round runs): the saved map
-     labels frames acquired in L_k; the model is fine-tuned on the first training's frames plus
-     every round's; the next model is written;
+  2. one closed-loop round (closed_loop.run_round, what closed_loop_round runs): the saved map,
+     its furniture first put where a first acquisition's depth shows it, labels frames acquired
+     in L_k; the model is fine-tuned on the first training's frames plus every round's; the next
+     model is written;
   3. ground-truth mean IU of the model before and after, in L_k and in L_{k+1} (not yet visited);
   4. fetch-can in L_k again with the next model (the "after" success);
   5. label quality (label_quality's mean IoU against the truth, every class) of the map-labelled frames, and of frames
@@ -15,7 +16,7 @@ Round k, in a new layout L_k (a rearrangement of room 73B2):
 The first training's frames are re-acquired in process from the layouts the RGB model was trained on
 (models/README.md), or given with --first-training (the RGB-D model's fifty layouts).  Prints a table per robot and writes OUTPUT/closed_loop_iu.png.
 
-Run: ./with_env.sh python3 bench/bench_closed_loop.py --first-seed 3100 --rounds 5 -o /tmp/loop
+Run: ./with_env.sh python3 bench/bench_closed_loop.py --first-seed 3100 --rounds 5 -o /tmp/loop  (--resume: on after the recorded rounds)
 """
 import argparse
 import json
@@ -103,8 +104,12 @@ def run_robot(job):
         layouts.append((seed, path))
     model = str(args.model)
     datasets = list(old)
-    rows = []
-    for k in range(args.rounds):
+    rows, done = [], 0
+    record = os.path.join(out, "rounds.json")
+    if args.resume and os.path.exists(record):
+        rows, model, datasets, done = resumed(out, record, model, datasets)
+        print(f"  {robot}: resuming after round {done} (model {model})", flush=True)
+    for k in range(done, args.rounds):
         seed, layout = layouts[k]
         _, next_layout = layouts[k + 1]
         started = time.perf_counter()
@@ -131,17 +136,35 @@ def run_robot(job):
                ("next_before", model, next_layout), ("next_after", next_model, next_layout))}
         after = fetch(next_model, layout, robot, seed)
         rows.append(dict(round=k + 1, seed=seed, ok_before=before.succeeded, ok_after=after.succeeded,
+                         map_refinement=[line.line() for line in report.refinement],
                          kept=report.acquisition.kept, map_label_iou=map_quality[0], world_label_iou=world_quality[0],
                          map_bad=map_quality[1], world_bad=world_quality[1], wall=time.perf_counter() - started, **iu))
         print(f"  {robot} round {k + 1} (layout {seed}): mean IU {iu['own_before']:.3f} -> {iu['own_after']:.3f}, "
               f"next layout {iu['next_before']:.3f} -> {iu['next_after']:.3f}; fetch-can "
               f"{'ok' if before.succeeded else 'failed'} -> {'ok' if after.succeeded else 'failed'}; "
               f"{report.acquisition.kept} frames; {rows[-1]['wall']:.0f} s", flush=True)
+        for line in rows[-1]["map_refinement"]:
+            print(f"    map: {line}", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
-        with open(os.path.join(out, "rounds.json"), "w") as stream:  # a bench's scratch record, rewritten each round
+        with open(record, "w") as stream:  # a bench's scratch record, rewritten each round
             json.dump(rows, stream, indent=1)
     return robot, rows
+
+
+def resumed(out, record, model, datasets):
+    """(rows, model, datasets, rounds done) as the recorded rounds left them: the last recorded
+    round's next model, and every recorded round's frames added to the training."""
+    with open(record) as stream:
+        rows = json.load(stream)
+    for row in rows:
+        round_dir = os.path.join(out, f"round_{row['round']}")
+        for needed in ("next.pt", os.path.join("frames", "dataset.yaml")):
+            if not os.path.exists(os.path.join(round_dir, needed)):
+                sys.exit(f"--resume: {record} records round {row['round']}, but {round_dir} lacks {needed}")
+        datasets = datasets + [os.path.join(round_dir, "frames")]
+        model = os.path.join(round_dir, "next.pt")
+    return rows, model, datasets, max((row["round"] for row in rows), default=0)
 
 
 def plot(results, path):
@@ -176,6 +199,8 @@ def main():
     parser.add_argument("--lr", type=float, default=5e-4)
     parser.add_argument("--frames", type=int, default=60, help="frames per mean IU")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
+    parser.add_argument("--resume", action="store_true",
+                        help="go on after the rounds OUTPUT/ROBOT/rounds.json records, from their last model")
     parser.add_argument("--first-training", nargs="+", metavar="DIR",
                         help="the datasets --model was trained on (default: the RGB model's ten layouts, re-acquired)")
     args = parser.parse_args()

@@ -10,7 +10,7 @@ import torch
 from semantic_map_navigation.closed_loop import RoundError, RoundOptions, acquire_from_map, run_round
 from semantic_map_navigation.dataset.quality import confusion, scores
 from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions
-from semantic_map_navigation.geometry import Pose
+from semantic_map_navigation.geometry import Pose, wrap_angle
 from semantic_map_navigation.segmentation.data import load_frames
 
 FRIDGE = "room73b2-hitachi-fiesta-refrigerator"
@@ -105,3 +105,40 @@ def test_a_map_that_blocks_the_start_still_gives_waypoints_to_move_around(room):
     waypoints = moving_around_waypoints(blocked, 1.0, 0.35)
     assert len(waypoints) >= 5
     assert all(np.hypot(x - start[0], y - start[1]) > 0.5 for x, y, _ in waypoints), "none under the table"
+
+
+def test_the_round_puts_the_maps_furniture_where_its_frames_show_it(tmp_path, room, root):
+    """A saved map with the fridge 0.35 m and 15 deg off (as a drifted belief saves it): the round's
+    first acquisition moves it back to where it stands, and its labels follow."""
+    from semantic_map_navigation.closed_loop import refined_map
+    from semantic_map_navigation.world import load_world
+    layout = f"{root}/worlds/room73b2.yaml"
+    off = room.copy()
+    fridge = off.object(FRIDGE)
+    fridge.pose = Pose.from_xyz_yaw(fridge.pose.position[0] + 0.25, fridge.pose.position[1] - 0.25, 0.0,
+                                    fridge.pose.yaw + np.radians(15.0))
+    off_map = str(tmp_path / "map_fridge_off.yaml")
+    off.save(off_map)
+    work = tmp_path / "round"
+    work.mkdir()
+    labelled_from, report = refined_map(off_map, layout, "pr2", str(work), few_frames())
+    truth = room.object_pose(FRIDGE)
+    found = load_world(labelled_from).object_pose(FRIDGE)
+    assert np.linalg.norm(found.position[:2] - truth.position[:2]) < 0.05, [r.line() for r in report]
+    assert abs(np.degrees(wrap_angle(found.yaw - truth.yaw))) < 3.0
+    acquire_from_map(labelled_from, layout, "pr2", str(tmp_path / "refined"), few_frames())
+    acquire_from_map(off_map, layout, "pr2", str(tmp_path / "as_saved"), few_frames())
+    fridge_id = room.class_id("refrigerator")
+    assert fridge_scores(str(tmp_path / "refined"), fridge_id)[0] > fridge_scores(str(tmp_path / "as_saved"), fridge_id)[0] + 0.1
+
+
+def test_furniture_that_its_points_do_not_show_stays_where_the_map_has_it(room):
+    from semantic_map_navigation.dataset.map_refinement import refine_map
+    floor_and_walls = np.array([[x, y, z] for x in np.linspace(0.5, 5.5, 30) for y in (-2.5, 2.5)
+                                for z in np.linspace(0.0, 2.0, 10)])
+    refined, report = refine_map(room, floor_and_walls)
+    assert {r.name for r in report} == {"room73b2-hitachi-fiesta-refrigerator", "room73b2-karimoku-table",
+                                        "room73b2-hrp2-parts-drawer"}
+    assert all(r.reason and "points near the estimate" in r.reason for r in report), [r.line() for r in report]
+    for r in report:
+        assert np.allclose(refined.object_pose(r.name).position, room.object_pose(r.name).position)

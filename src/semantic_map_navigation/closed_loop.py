@@ -2,15 +2,19 @@
 a new layout is the annotated world that labels the robot's next frames there; the current model
 is fine-tuned on the old frames plus these; the next model is saved (atomically), and the next
 round starts from it.  The labels come from the map only, never from the simulator's truth, so a
-map that failed to relocate an object teaches the model its mistake, as it would on the robot."""
+map that failed to relocate an object teaches the model its mistake, as it would on the robot.
+Before the frames are kept, a first acquisition's depth puts the map's furniture where it stands
+(dataset/map_refinement): the robot's own points, never the truth."""
 import os
 import shutil
+import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .atomic_file import replace_atomically
 from .dataset.frame_filter import FrameFilter
+from .dataset.map_refinement import dataset_points, refine_map
 from .dataset.sim_acquisition import AcquisitionOptions, acquire_in_sim
 from .dataset.writer import DatasetError, DatasetWriter, read_dataset, world_digest
 from .robot_profile import load_profile
@@ -40,6 +44,9 @@ class RoundOptions:
     width: int = 320
     height: int = 240
     acquisition: AcquisitionOptions = field(default_factory=AcquisitionOptions)
+    # Acquisitions whose frames first put the map's furniture where they show it (refined_map),
+    # before the one whose frames are kept; 0 labels from the saved map as it is.
+    refine_passes: int = 1
 
 
 @dataclass
@@ -50,6 +57,8 @@ class RoundReport:
     val_frames: int
     best_val_mean_iu: float  # on the self-labelled validation split
     next_model: str
+    labelled_from: str = ""  # the map the frames were labelled from (the saved one, or refined from it)
+    refinement: list = field(default_factory=list)  # map_refinement.ObjectRefinement per object, last pass
 
 
 def acquire_from_map(saved_map, layout, robot, frames_dir, options=None):
@@ -67,6 +76,22 @@ def acquire_from_map(saved_map, layout, robot, frames_dir, options=None):
         writer.discard_if_empty()
         raise RoundError(f"{layout}: the acquisition kept no frame ({report.line()})")
     return report
+
+
+def refined_map(saved_map, layout, robot, work_dir, options=None):
+    """(the map file to label from, [ObjectRefinement] of the last pass): `options.refine_passes`
+    times, frames acquired in `layout` from the current map (then discarded) register its furniture
+    (dataset/map_refinement); the result is written to work_dir/map_refined.yaml."""
+    options = options or RoundOptions()
+    current, report = saved_map, []
+    for _ in range(options.refine_passes):
+        with tempfile.TemporaryDirectory(prefix="refine_pass_") as scratch:
+            frames = os.path.join(scratch, "frames")
+            acquire_from_map(current, layout, robot, frames, options)
+            world, report = refine_map(load_world(current), dataset_points(frames))
+        current = os.path.join(work_dir, "map_refined.yaml")
+        world.save(current)
+    return current, report
 
 
 def fine_tune(model, datasets, training_dir, next_model, options=None):
@@ -105,14 +130,16 @@ def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_mode
     """One round.  With `frames_dir` given (frames acquired on the robot, labelled from the saved
     map by acquisition.launch), the acquisition is skipped and those frames are used."""
     options = options or RoundOptions()
-    acquisition = None
+    acquisition, labelled_from, refinement = None, saved_map, []
     if frames_dir is None:
         frames_dir = os.path.join(work_dir, "frames")
         if os.path.exists(frames_dir):
             raise RoundError(f"{frames_dir}: exists already; a round acquires into a new directory")
-        acquisition = acquire_from_map(saved_map, layout, robot, frames_dir, options)
+        os.makedirs(work_dir, exist_ok=True)
+        labelled_from, refinement = refined_map(saved_map, layout, robot, work_dir, options)
+        acquisition = acquire_from_map(labelled_from, layout, robot, frames_dir, options)
     elif not os.path.isdir(frames_dir):
         raise DatasetError(f"{frames_dir}: no such dataset directory")
     train, val, best = fine_tune(model, list(old_datasets) + [frames_dir], os.path.join(work_dir, "training"),
                                  next_model, options)
-    return RoundReport(frames_dir, acquisition, train, val, best, next_model)
+    return RoundReport(frames_dir, acquisition, train, val, best, next_model, labelled_from, refinement)
