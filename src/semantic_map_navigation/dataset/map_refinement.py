@@ -17,11 +17,10 @@ import numpy as np
 import open3d as o3d
 
 from ..camera_geometry import depth_to_points
-from ..geometry import Pose, wrap_angle
+from ..geometry import wrap_angle
 from ..localisation.box_registration import RegistrationOptions, register_box
-from ..robot_profile import CameraModel
 from ..sim.scene import RaycastScene
-from .writer import DatasetError, read_dataset, read_yaml_file
+from .writer import frame_geometry, read_dataset
 
 
 def _pooled_registration():
@@ -58,17 +57,7 @@ def dataset_points(directory, options=None):
     _, names = read_dataset(directory)
     pooled = []
     for name in names:
-        path = os.path.join(directory, name)
-        info = read_yaml_file(os.path.join(path, "info.yaml"))
-        try:
-            depth = np.load(os.path.join(path, "depth.npy"))
-            pose = Pose(info["camera_pose"]["position"], info["camera_pose"]["orientation"])
-            k = info["intrinsics"]["K"]
-            camera = CameraModel(info["intrinsics"]["width"], info["intrinsics"]["height"], k[0], k[4], k[2], k[5],
-                                 0.0, np.inf)
-        except (OSError, ValueError, KeyError, TypeError) as error:
-            raise DatasetError(f"{path}: refining the map needs depth.npy, and camera_pose and intrinsics in "
-                               f"info.yaml ({type(error).__name__}: {error})") from error
+        depth, pose, camera = frame_geometry(os.path.join(directory, name), "refining the map")
         points = depth_to_points(depth, camera).reshape(-1, 3)[::options.pixel_stride]
         pooled.append(pose.transform_points(points[np.all(np.isfinite(points), axis=1)]))
     if not pooled:

@@ -26,6 +26,8 @@ import yaml
 
 from .. import yaml_file
 from ..atomic_file import TEMPORARY_PREFIX, atomic_open
+from ..geometry import Pose
+from ..robot_profile import CameraModel
 from .labeller import IGNORE
 
 DATASET_FILE = "dataset.yaml"
@@ -199,6 +201,22 @@ def read_dataset(directory):
         if missing:
             raise DatasetError(f"{directory}/{name}: missing {', '.join(missing)}")
     return meta, frames
+
+
+def frame_geometry(path, needed_by):
+    """(depth, camera pose in the map, CameraModel) of the frame directory `path`: its depth.npy and
+    the camera_pose and intrinsics of its info.yaml.  DatasetError names `needed_by` when one is
+    missing or malformed."""
+    info = read_yaml_file(os.path.join(path, "info.yaml"))
+    try:
+        depth = np.load(os.path.join(path, "depth.npy"))
+        pose = Pose(info["camera_pose"]["position"], info["camera_pose"]["orientation"])
+        k = info["intrinsics"]["K"]
+        camera = CameraModel(info["intrinsics"]["width"], info["intrinsics"]["height"], k[0], k[4], k[2], k[5], 0.0, np.inf)
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise DatasetError(f"{path}: {needed_by} needs depth.npy, and camera_pose and intrinsics in info.yaml "
+                           f"({type(error).__name__}: {error})") from error
+    return depth, pose, camera
 
 
 def load_frame(directory, name, ground_truth=False):

@@ -6,9 +6,7 @@ import numpy as np
 import torch
 
 from ..dataset.voc import split_frames
-from ..dataset.writer import DatasetError, read_dataset, read_yaml_file
-from ..geometry import Pose
-from ..robot_profile import CameraModel
+from ..dataset.writer import DatasetError, frame_geometry, read_dataset
 from .inputs import heights_above_floor, network_image
 
 IGNORE = 255
@@ -46,15 +44,7 @@ def frame_network_image(path, bgr, input_kind):
     camera pose and intrinsics in its info.yaml."""
     if input_kind == "rgb":
         return bgr
-    info = read_yaml_file(os.path.join(path, "info.yaml"))
-    try:
-        depth = np.load(os.path.join(path, "depth.npy"))
-        pose = Pose(info["camera_pose"]["position"], info["camera_pose"]["orientation"])
-        k = info["intrinsics"]["K"]
-        camera = CameraModel(info["intrinsics"]["width"], info["intrinsics"]["height"], k[0], k[4], k[2], k[5], 0.0, np.inf)
-    except (OSError, ValueError, KeyError, TypeError) as error:
-        raise DatasetError(f"{path}: an RGB-D model needs depth.npy, and camera_pose and intrinsics in info.yaml "
-                           f"({type(error).__name__}: {error})") from error
+    depth, pose, camera = frame_geometry(path, "an RGB-D model")
     return network_image(bgr, input_kind, depth, heights_above_floor(depth, camera, pose))
 
 
