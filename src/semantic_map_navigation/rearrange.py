@@ -27,14 +27,10 @@ class RearrangeOptions:
     max_attempts: int = 400
 
 
-def _movable(world):
-    return [obj for obj in world.objects if obj.movable and obj.parent is None]
-
-
 def validity_problems(world, robot_radius=0.35, clearance=0.1):
     """Every reason the world is not a valid arrangement (empty when valid)."""
     problems = []
-    movable = _movable(world)
+    movable = world.movable_objects()
     moved_names = {obj.name for obj in movable}
     for obj in movable:
         corners = object_rectangle(world, obj).corners()
@@ -96,7 +92,7 @@ def rearrange(world, seed, options=None):
         candidate = world.copy()
         placed = []
         ok = True
-        for obj in _movable(candidate):
+        for obj in candidate.movable_objects():
             for _ in range(60):
                 obj.pose = _draw_pose(rng, candidate, obj, original.object(obj.name).pose, options)
                 if _fits(candidate, obj, placed, options):

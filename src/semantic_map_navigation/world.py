@@ -146,6 +146,11 @@ class World:
     def objects_of_class(self, class_name):
         return [obj for obj in self.objects if obj.class_name == class_name]
 
+    def movable_objects(self):
+        """The furniture that may be anywhere: movable objects standing on no other (what a
+        rearrangement moves; what stands on them moves with them)."""
+        return [obj for obj in self.objects if obj.movable and obj.parent is None]
+
     def copy(self):
         return copy.deepcopy(self)
 

@@ -99,8 +99,8 @@ def refine_map(world, points, options=None):
     refined = world.copy()
     furniture = furniture_points(world, points, options)
     report = []
-    for obj in world.objects:
-        if obj.class_name is None or not obj.movable or obj.parent is not None:
+    for obj in world.movable_objects():
+        if obj.class_name is None:
             continue
         estimate = world.object_pose(obj.name)
         fit = register_box(furniture, obj, estimate, None, options.registration, search=True)
