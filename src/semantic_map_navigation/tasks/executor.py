@@ -128,7 +128,7 @@ class TaskExecutor:
             self._report(node, node.action, "running")
             step = self._run_action(node)
             steps.append(step)
-            LOG.info("node %d (%s %s): %s %s", node.index, node.action[0], " ".join(node.action[1]),
+            LOG.debug("node %d (%s %s): %s %s", node.index, node.action[0], " ".join(node.action[1]),
                      step.outcome, step.message)
             if self.hooks.after_run:
                 self.hooks.after_run(node, node.action, step)
