@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from semantic_map_navigation.dataset.boxes import LabelBox, world_label_boxes
-from semantic_map_navigation.dataset.frame_filter import DUPLICATE, KEEP, MOVING, FilterOptions, FrameFilter
+from semantic_map_navigation.dataset.frame_filter import (DUPLICATE, KEEP, MOVING, FilterOptions, FrameFilter,
+                                                           camera_moving)
 from semantic_map_navigation.dataset.labeller import (IGNORE, LabellerOptions, box_projection_labels, fill_holes,
                                                       label_frame, point_labels, project_labels)
 from semantic_map_navigation.dataset.quality import grade
@@ -92,6 +93,15 @@ def test_filter_on_synthetic_trajectories():
     assert strict.decide(pose_at(0.0, 0.2), pose_at(0.0, 0.2), 0.1) == DUPLICATE
     assert strict.decide(pose_at(0.1, 0.2), pose_at(0.1, 0.2), 0.1) == KEEP
     assert FrameFilter(FilterOptions(enabled=False)).decide(pose_at(1), pose_at(0), 0.1) == KEEP
+
+
+def test_camera_moving_is_the_filters_speed_test_without_its_novelty_test():
+    # the semantic map node folds in repeats of one pose: only the speed matters to it
+    assert not camera_moving(pose_at(0.0), pose_at(0.0), 0.1)
+    assert not camera_moving(pose_at(0.0005), pose_at(0.0), 0.1)  # 5 mm/s
+    assert camera_moving(pose_at(0.002), pose_at(0.0), 0.1)  # 2 cm/s
+    assert camera_moving(pose_at(0.0, 0.002), pose_at(0.0), 0.1)  # 0.02 rad/s
+    assert not camera_moving(pose_at(0.002), pose_at(0.0), 0.1, FilterOptions(max_speed=0.05))
 
 
 def test_quaternion_l2_metric_as_jsk():

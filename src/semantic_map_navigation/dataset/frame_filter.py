@@ -76,15 +76,20 @@ def rotation_between(a, b, metric="angle"):
     return float((a.rotation.inv() * b.rotation).magnitude())
 
 
+def camera_moving(pose, previous_pose, dt, options=None):
+    """Whether the camera, at `pose` now and at `previous_pose` dt seconds before, moves too fast
+    for a still frame (options' max_speed or max_angular_speed reached): the dataset's filter and
+    the semantic map both take only still frames."""
+    options = options or FilterOptions()
+    speed = np.linalg.norm(pose.position - previous_pose.position) / dt
+    angular_speed = rotation_between(pose, previous_pose, options.rotation_metric) / dt
+    return bool(speed >= options.max_speed or angular_speed >= options.max_angular_speed)
+
+
 class FrameFilter:
     def __init__(self, options=None):
         self.options = options or FilterOptions()
         self.last_kept = None
-
-    def speeds(self, pose, previous_pose, dt):
-        translation = np.linalg.norm(pose.position - previous_pose.position) / dt
-        rotation = rotation_between(pose, previous_pose, self.options.rotation_metric) / dt
-        return translation, rotation
 
     def decide(self, pose, previous_pose, dt):
         """Keep or drop the frame whose camera is at `pose`, having been at `previous_pose` dt
@@ -93,8 +98,7 @@ class FrameFilter:
         if not options.enabled or (options.keep_first and self.last_kept is None):
             self.last_kept = pose
             return KEEP
-        speed, angular_speed = self.speeds(pose, previous_pose, dt)
-        if speed >= options.max_speed or angular_speed >= options.max_angular_speed:
+        if camera_moving(pose, previous_pose, dt, options):
             return MOVING
         if self.last_kept is not None:
             moved = np.linalg.norm(pose.position - self.last_kept.position) > options.min_translation
