@@ -67,31 +67,6 @@ def test_far_detection_of_a_believed_object_is_provisional_until_the_object_is_m
     assert semantic_map.track(FRIDGE).relocations == 1
 
 
-def test_a_stale_instance_carries_no_missing_object_until_seen_again(world):
-    semantic_map = SemanticMap(world)
-    for stamp in (1.0, 1.1, 1.2, 1.3, 1.4):  # a white wall labelled fridge, early in the run
-        semantic_map.observe([seen("refrigerator", 5.2, -0.5, 0.0, stamp=stamp)], stamp=stamp)
-    semantic_map.mark_missing(FRIDGE)
-    semantic_map.negative_evidence([], set(), 30.0)  # a frame long after: the wall's sightings are stale
-    assert semantic_map.object_pose(FRIDGE).position[0] == pytest.approx(5.72)
-    for stamp in (31.0, 31.1):  # the fridge where it moved, seen twice now
-        semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0, stamp=stamp)], stamp=stamp)
-    assert semantic_map.object_pose(FRIDGE).position[:2] == pytest.approx([2.0, 1.0])
-    assert semantic_map.track(FRIDGE).relocations == 1
-
-
-def test_of_two_recent_instances_the_most_seen_relocates_the_missing_object(world):
-    semantic_map = SemanticMap(world)
-    for stamp in (1.0, 1.1, 1.2):
-        # the instance at (2.0, 1.0) is created first, so creation order alone would pick it
-        semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0, stamp=stamp)] * (stamp < 1.05) +
-                             [seen("refrigerator", 5.2, -0.5, 0.0, stamp=stamp)], stamp=stamp)
-    semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0, stamp=1.3)], stamp=1.3)
-    semantic_map.mark_missing(FRIDGE)
-    semantic_map.negative_evidence([], set(), 2.0)
-    assert semantic_map.object_pose(FRIDGE).position[:2] == pytest.approx([5.2, -0.5])  # 3 sightings against 2
-
-
 def test_weak_or_invalid_detections_change_nothing(world):
     semantic_map = SemanticMap(world)
     semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0, confidence=0.05),

@@ -3,9 +3,9 @@
 Objects start where the annotated world puts them.  A detection (a completed object pose with a
 confidence) is associated with the nearest object of its class within `gate`; its pose is then
 filtered with weights by confidence.  A confident detection far from every object of its class
-starts a provisional instance.  Once that instance has been seen `min_support` times, the last
-within `support_window`, and an object of its class has been found missing where the map had it
-(its belief fell under `relocate_below`), the object is relocated there: it moved.  Spots are stored relative to their
+starts a provisional instance.  Once that instance has been seen `min_support` times and an
+object of its class has been found missing where the map had it (its belief fell under
+`relocate_below`), the object is relocated there: it moved.  Spots are stored relative to their
 objects, so they move and turn with them.
 """
 import logging
@@ -49,10 +49,6 @@ class MapOptions:
     relocate_below: float = 0.35  # belief under which an object is taken to have moved
     miss_factor: float = 0.7  # belief kept after each frame that should have shown the object but did not
     min_support: int = 2  # sightings of a provisional instance before it can relocate a missing object
-    # s: an instance last seen longer ago than this relocates nothing until it is seen again.  False
-    # detections (a white wall labelled fridge) pile up sightings over a whole run; without this,
-    # the first object marked missing was carried to whichever stale instance came first.
-    support_window: float = 10.0
     # m an observed footprint may stick out of the world's bounds, its centre staying inside: a
     # robot on odometry alone (the humanoid) sees a fridge by a wall half a metre off after a few
     # minutes, while a wall labelled fridge is completed behind the wall, centre and all.
@@ -125,7 +121,7 @@ class SemanticMap:
             name = self._associate(observation, report)
             if name is not None:
                 report.associated[str(index)] = name
-        self._merge_provisional(stamp, report)
+        self._merge_provisional(report)
         return report
 
     def _associate(self, observation, report):
@@ -283,19 +279,16 @@ class SemanticMap:
                 continue
             self.tracks[name].belief *= self.options.miss_factor
             missed.append(name)
-        self._merge_provisional(stamp)
+        self._merge_provisional()
         return missed
 
-    def _merge_provisional(self, stamp, report=None):
-        """Relocate missing objects to provisional instances seen `min_support` times and lately
-        (`support_window`), the most seen first."""
-        options = self.options
-        supported = [(name, track) for name, track in self.tracks.items() if track.provisional and
-                     track.observations >= options.min_support and track.last_seen >= stamp - options.support_window]
-        for name, track in sorted(supported, key=lambda item: -item[1].observations):
+    def _merge_provisional(self, report=None):
+        for name, track in list(self.tracks.items()):
+            if not track.provisional or track.observations < self.options.min_support:
+                continue
             class_name = self.world.object(name).class_name
             missing = [obj for obj in self._candidates(class_name) if not self.tracks[obj.name].provisional
-                       and self.tracks[obj.name].belief < options.relocate_below]
+                       and self.tracks[obj.name].belief < self.options.relocate_below]
             if not missing:
                 continue
             moved = min(missing, key=lambda obj: self.tracks[obj.name].belief)
