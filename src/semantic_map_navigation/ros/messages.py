@@ -217,6 +217,15 @@ def lookup_pose(buffer, target_frame, source_frame, stamp, timeout=0.0):
     return pose_from_transform(transform)
 
 
+def lookup_pose_and_before(buffer, target_frame, source_frame, stamp, window, timeout=0.0):
+    """(pose at `stamp`, pose `window` s earlier) of source_frame in target_frame, for the camera's
+    speed; either is None when TF has none (the earlier one also before `window` s of time)."""
+    pose = lookup_pose(buffer, target_frame, source_frame, stamp, timeout)
+    if pose is None or stamp.to_sec() <= window:
+        return pose, None
+    return pose, lookup_pose(buffer, target_frame, source_frame, stamp - rospy.Duration(window), 0.0)
+
+
 # What cv_bridge converts to bgr8, as jsk_perception's nodes take their images.
 COLOUR_ENCODINGS = ("bgr8", "rgb8", "bgra8", "rgba8", "mono8", "mono16", "bgr16", "rgb16", "bgra16", "rgba16")
 

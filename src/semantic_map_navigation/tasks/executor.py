@@ -129,7 +129,7 @@ class TaskExecutor:
             step = self._run_action(node)
             steps.append(step)
             LOG.debug("node %d (%s %s): %s %s", node.index, node.action[0], " ".join(node.action[1]),
-                     step.outcome, step.message)
+                      step.outcome, step.message)
             if self.hooks.after_run:
                 self.hooks.after_run(node, node.action, step)
             if self._preempt.is_set():
