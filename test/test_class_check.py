@@ -63,3 +63,61 @@ def test_each_reason_by_hand(room):
     assert shape_problem(box(1.2, 1.45), shape, True) == "floating"  # higher than a table in front hides
     assert shape_problem(box(0.9, 1.45), shape, True) is None
     assert shape_problem(box(0.0, 1.45, length=1.6), shape, True) == "too_wide"
+
+
+def wall_view(world, camera_xy, target, label_rows, label_cols):
+    """The PR2 looking at `target` from `camera_xy` (base facing it), with a window of the wall's
+    pixels (fractions of the image: rows, columns) labelled refrigerator."""
+    profile = load_profile("pr2")
+    camera = profile.camera.scaled(320, 240)
+    target = np.asarray(target, float)
+    yaw = float(np.arctan2(target[1] - camera_xy[1], target[0] - camera_xy[0]))
+    base = Pose.from_xyz_yaw(camera_xy[0], camera_xy[1], 0.0, yaw)
+    camera_pose = base.compose(profile.optical_in_base(*profile.look_at_angles(base.inverse().transform_points(target[None])[0])))
+    frame = Renderer(world, camera).render(camera_pose, np.random.default_rng(0))
+    window = np.zeros(frame.instances.shape, bool)
+    rows = (np.array(label_rows) * frame.instances.shape[0]).astype(int)
+    cols = (np.array(label_cols) * frame.instances.shape[1]).astype(int)
+    window[rows[0]:rows[1], cols[0]:cols[1]] = True
+    walls = [o.name for o in world.objects].index("walls")
+    labels = np.where(window & (frame.instances == walls), world.class_id("refrigerator"), 0)
+    localiser = Localiser(class_shapes(world), label_count=len(world.classes))
+    return localiser.process(labels, depth_to_points(frame.depth, camera), camera_pose), labels
+
+
+def test_a_wall_labelled_refrigerator_is_rejected_where_it_goes_on_above_the_fridges_top(room):
+    # The east wall, free there, 2.5 m ahead: the view reaches well over 1.45 m.
+    result, labels = wall_view(room, (3.6, -0.3), (6.1, -0.3, 1.0), (0.45, 0.75), (0.4, 0.6))
+    assert (labels > 0).sum() > 300
+    assert not result.detections
+    assert [d.rejected for d in result.rejected] == ["continues_above"]
+
+
+def test_a_wall_labelled_refrigerator_is_rejected_where_it_goes_on_sideways(room):
+    # Tilted down, the space over 1.45 m is out of view; the wall goes on left and right.
+    result, labels = wall_view(room, (4.0, -0.3), (6.1, -0.3, 0.2), (0.2, 0.5), (0.45, 0.55))
+    assert (labels > 0).sum() > 100
+    assert not result.detections
+    assert [d.rejected for d in result.rejected] == ["continues_sideways"]
+
+
+def test_a_fridge_whose_labels_cover_a_strip_of_its_face_passes(room):
+    """Past the strip the face goes on, but a fridge's face ends within its width: the checks look
+    farther out, where the camera sees beyond it."""
+    profile = load_profile("pr2")
+    camera = profile.camera.scaled(320, 240)
+    centre = room.box_centre(FRIDGE)
+    base = Pose.from_xyz_yaw(centre[0] - 2.5, centre[1], 0.0, 0.0)
+    camera_pose = base.compose(profile.optical_in_base(*profile.look_at_angles(
+        base.inverse().transform_points(np.array([[centre[0], centre[1], 1.0]]))[0])))
+    frame = Renderer(room, camera).render(camera_pose, np.random.default_rng(0))
+    mine = frame.instances == [o.name for o in room.objects].index(FRIDGE)
+    columns = np.flatnonzero(mine.any(axis=0))
+    strip = np.zeros_like(mine)
+    third = len(columns) // 3
+    strip[:, columns[third]:columns[2 * third]] = True
+    labels = np.where(mine & strip, room.class_id("refrigerator"), 0)
+    result = Localiser(class_shapes(room), label_count=len(room.classes)).process(
+        labels, depth_to_points(frame.depth, camera), camera_pose)
+    assert not result.rejected
+    assert [d.label for d in result.detections] == [room.class_id("refrigerator")]

@@ -7,7 +7,13 @@ only where a view can tell:
   hiding the rest), not nothing (no depth there, or the image's border);
 - too wide: its footprint is far larger than the class's;
 - floating: a closed cabinet (the fridge, a drawer) whose lowest seen part is higher than a table
-  in front could hide; open frames (a table, seen as its top) are not checked for it.
+  in front could hide; open frames (a table, seen as its top) are not checked for it;
+- continues above: the surface the cluster lies on goes on, in the same place, above the class's
+  top (a wall, a tall cupboard).  A wall labelled fridge is completed behind the wall, and on a
+  robot whose map pose drifts (the humanoid) that can put it inside the room; seen from the
+  cluster's own points straight up, a fridge ends at 1.45 m and the camera sees past it there;
+- continues sideways: a flat cluster whose surface goes on, on both sides, farther than the class
+  is wide (the same wall seen from a camera tilted down, with the space above out of view).
 """
 from dataclasses import dataclass
 from typing import Optional
@@ -24,6 +30,16 @@ class ClassCheckOptions:
     background_gap: float = 0.15  # m farther than the cluster that counts as background above it
     confirmed_share: float = 0.6  # of the cluster's columns that must show background above its top
     min_width: float = 0.25  # m: a narrower cluster (a sliver seen past something) is no evidence of a height
+    above_heights: tuple = (0.15, 0.3)  # m over the class's top where a continuing surface is looked for
+    surface_tolerance: float = 0.08  # m: depth this near a sample's own depth is a surface there
+    continues_share: float = 0.5  # of the samples in view that must lie on a surface
+    min_above_samples: int = 12  # fewer samples in view tell nothing
+    flat_thickness: float = 0.08  # m: a cluster this thin is one face seen
+    # m past the widest the class's face can reach, where the sides are looked at: near, and far enough
+    # that a wall square behind an object's side (the sample then lies in that wall) does not pass for
+    # the side's own surface going on
+    beyond_margins: tuple = (0.1, 0.4)
+    sideways_share: float = 0.8  # of a side's samples that must lie on a surface
 
 
 def shape_problem(observed, shape, top_confirmed, options=None) -> Optional[str]:
@@ -43,6 +59,78 @@ def shape_problem(observed, shape, top_confirmed, options=None) -> Optional[str]
     diagonal = float(np.hypot(shape.dimensions[0], shape.dimensions[1]))
     if float(np.max(observed.dimensions[:2])) > options.width_factor * diagonal + options.width_margin:
         return "too_wide"
+    return None
+
+
+def continues_above(cluster_points, class_height, points, camera_pose, camera, options=None, samples=40):
+    """Whether the surface under the cluster goes on above the class's top: the cluster's points
+    (map frame), raised straight up to `above_heights` over `class_height`, project to pixels whose
+    depth is their own (a surface is there).  Out of view, no reading, or background beyond them
+    (what a fridge's top shows) is no continuation.  `points`, `camera_pose` and `camera` are as for
+    top_confirmed."""
+    options = options or ClassCheckOptions()
+    if camera is None or len(cluster_points) == 0:
+        return False
+    chosen = cluster_points[np.linspace(0, len(cluster_points) - 1, min(samples, len(cluster_points))).astype(int)]
+    raised = np.concatenate([np.column_stack([chosen[:, :2], np.full(len(chosen), class_height + above)])
+                             for above in options.above_heights])
+    return bool(_on_surface(raised, points, camera_pose, camera, options.surface_tolerance, options.continues_share,
+                            options.min_above_samples))
+
+
+def continues_sideways(observed, cluster_points, class_width, points, camera_pose, camera, options=None):
+    """Whether a flat cluster (one face seen) lies on a surface that goes on beyond where any face of
+    the class could end: seen from either end of the cluster, an object `class_width` wide stops
+    within `class_width`.  Samples on the face's line, `beyond_margins` past that on each side, at
+    the cluster's heights, must show a surface on every side in view; one side at least must be in
+    view, all its samples (the other is often out of the image: a fridge's face cut by the border
+    passes, since past its one seen end the camera sees beyond it)."""
+    options = options or ClassCheckOptions()
+    dimensions = np.asarray(observed.dimensions, float)
+    if camera is None or len(cluster_points) < 10 or min(dimensions[:2]) > options.flat_thickness:
+        return False
+    yaw = observed.yaw + (0.0 if dimensions[0] >= dimensions[1] else np.pi / 2)
+    direction = np.array([np.cos(yaw), np.sin(yaw)])
+    centre = np.asarray(observed.centre[:2], float)
+    along = (cluster_points[:, :2] - centre) @ direction
+    low, high = float(along.min()), float(along.max())
+    heights = np.percentile(cluster_points[:, 2], [25, 50, 75])
+    sides = []
+    for end, sign in ((max(high, low + class_width), 1.0), (min(low, high - class_width), -1.0)):
+        xy = centre + np.array([end + sign * margin for margin in options.beyond_margins])[:, None] * direction
+        samples = np.array([[x, y, z] for x, y in xy for z in heights])
+        sides.append(_on_surface(samples, points, camera_pose, camera, options.surface_tolerance,
+                                 options.sideways_share, min_samples=len(samples)))
+    seen = [side for side in sides if side is not None]
+    return bool(seen) and all(seen)
+
+
+def _on_surface(samples, points, camera_pose, camera, tolerance, share, min_samples):
+    """Whether map points lie on what the camera sees: `share` of those in view within `tolerance`
+    of their own depth; None when fewer than `min_samples` are in view."""
+    optical = camera_pose.inverse().transform_points(samples)
+    fx, fy, cx, cy = camera
+    depth = np.maximum(optical[:, 2], 1e-6)
+    u = np.round(optical[:, 0] / depth * fx + cx).astype(int)
+    v = np.round(optical[:, 1] / depth * fy + cy).astype(int)
+    height, width = points.shape[:2]
+    inside = (optical[:, 2] > 0.3) & (u >= 0) & (u < width) & (v >= 0) & (v < height)
+    if inside.sum() < min_samples:
+        return None
+    seen = points[v[inside], u[inside], 2]
+    with np.errstate(invalid="ignore"):
+        on_surface = np.isfinite(seen) & (np.abs(seen - optical[inside, 2]) <= tolerance)
+    return bool(on_surface.sum() >= share * inside.sum())
+
+
+def continues_beyond(observed, cluster_points, shape, points, camera_pose, camera, options=None) -> Optional[str]:
+    """"continues_above" or "continues_sideways" when the surface under a closed class's cluster
+    goes on where the class would have ended, else None."""
+    if continues_above(cluster_points, float(shape.dimensions[2]), points, camera_pose, camera, options):
+        return "continues_above"
+    if continues_sideways(observed, cluster_points, float(np.max(shape.dimensions[:2])), points, camera_pose,
+                          camera, options):
+        return "continues_sideways"
     return None
 
 

@@ -7,7 +7,7 @@ import numpy as np
 
 from .box_fit import Box, fit_box, organized_normals
 from .clustering import CLUSTERINGS, voxel_clusters, voxel_downsample
-from .class_check import pinhole_from_cloud, shape_problem, top_confirmed
+from .class_check import continues_beyond, pinhole_from_cloud, shape_problem, top_confirmed
 from .completion import CompletedObject, complete
 from .indices import label_indices, stride_mask
 
@@ -163,7 +163,7 @@ class Localiser:
                          class_points[part][on_bottom_border][:, 2].max() >= top - self.options.cut_top_band)
         detection = Detection(label, index[part], box, truncated=truncated)
         if label in self.shapes:
-            detection.rejected = shape_check(box, label) or ""
+            detection.rejected = shape_check(box, label, class_points[part]) or ""
             if not detection.rejected:
                 detection.completed = complete(box, shape_check.camera_position, self.shapes[label], len(part),
                                                truncated, cut_below=cut_below)
@@ -220,11 +220,15 @@ class _ShapeCheck:
         self.camera_position = camera_pose.position
         self.intrinsics = None
 
-    def __call__(self, box, label):
+    def __call__(self, box, label, cluster_points):
         if not self.localiser.options.check_class:
             return ""
         shape = self.localiser.shapes[label]
         if self.intrinsics is None:
             self.intrinsics = pinhole_from_cloud(self.points)
-        seen_top = top_confirmed(box, float(shape.dimensions[2]), self.points, self.camera_pose, self.intrinsics)
-        return shape_problem(box, shape, seen_top)
+        height = float(shape.dimensions[2])
+        seen_top = top_confirmed(box, height, self.points, self.camera_pose, self.intrinsics)
+        problem = shape_problem(box, shape, seen_top)
+        if problem is None and shape.closed:
+            problem = continues_beyond(box, cluster_points, shape, self.points, self.camera_pose, self.intrinsics)
+        return problem
