@@ -67,6 +67,22 @@ def test_far_detection_of_a_believed_object_is_provisional_until_the_object_is_m
     assert semantic_map.track(FRIDGE).relocations == 1
 
 
+def test_a_door_is_never_relocated_and_a_door_seen_far_from_both_starts_nothing(world):
+    """The annotated world does not mark the room's doors movable: a wall labelled door in mid-room,
+    seen again and again while the real doors are out of view, moves neither door."""
+    semantic_map = SemanticMap(world)
+    door = "room73b2-door-left"
+    before = semantic_map.object_pose(door).position.copy()
+    for stamp in (1.0, 1.1, 1.2):
+        report = semantic_map.observe([seen("door", 2.0, 0.7, 0.0, confidence=0.9, stamp=stamp)], stamp=stamp)
+        assert report.created == [] and report.associated == {}
+        semantic_map.negative_evidence([door, "room73b2-door-right"], set(), stamp)
+    assert semantic_map.track(door).belief < semantic_map.options.relocate_below
+    assert semantic_map.object_pose(door).position == pytest.approx(before)
+    assert semantic_map.track(door).relocations == 0
+    assert len(semantic_map.world.objects) == len(world.objects)
+
+
 def test_weak_or_invalid_detections_change_nothing(world):
     semantic_map = SemanticMap(world)
     semantic_map.observe([seen("refrigerator", 2.0, 1.0, 0.0, confidence=0.05),

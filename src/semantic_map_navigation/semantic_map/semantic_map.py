@@ -3,9 +3,10 @@
 Objects start where the annotated world puts them.  A detection (a completed object pose with a
 confidence) is associated with the nearest object of its class within `gate`; its pose is then
 filtered with weights by confidence.  A confident detection far from every object of its class
-starts a provisional instance.  Once that instance has been seen `min_support` times and an
-object of its class has been found missing where the map had it (its belief fell under
-`relocate_below`), the object is relocated there: it moved.  Spots are stored relative to their
+starts a provisional instance.  Once that instance has been seen `min_support` times and a
+movable object of its class has been found missing where the map had it (its belief fell under
+`relocate_below`), the object is relocated there: it moved.  Objects the annotated world does not
+mark movable (the room's doors) are never relocated, and their class starts no instances.  Spots are stored relative to their
 objects, so they move and turn with them.
 """
 import logging
@@ -137,6 +138,8 @@ class SemanticMap:
             return best.name
         if observation.confidence < options.relocate_confidence:
             return None
+        if candidates and not any(obj.movable for obj in candidates):
+            return None  # a door seen far from every door is a false detection: doors do not move
         # Somewhere new: a provisional instance, which moves a missing object there only once it has
         # been seen again (a single false detection must not carry the fridge across the room).
         name = self._new_instance(observation)
@@ -287,7 +290,7 @@ class SemanticMap:
             if not track.provisional or track.observations < self.options.min_support:
                 continue
             class_name = self.world.object(name).class_name
-            missing = [obj for obj in self._candidates(class_name) if not self.tracks[obj.name].provisional
+            missing = [obj for obj in self._candidates(class_name) if obj.movable and not self.tracks[obj.name].provisional
                        and self.tracks[obj.name].belief < self.options.relocate_below]
             if not missing:
                 continue
