@@ -105,9 +105,9 @@ def continues_sideways(observed, cluster_points, class_width, points, camera_pos
     return bool(seen) and all(seen)
 
 
-def _on_surface(samples, points, camera_pose, camera, tolerance, share, min_samples):
-    """Whether map points lie on what the camera sees: `share` of those in view within `tolerance`
-    of their own depth; None when fewer than `min_samples` are in view."""
+def _depths_in_view(samples, points, camera_pose, camera):
+    """For map points `samples`: (their depths, the depths the camera measured at their pixels), of
+    those in view (ahead of the camera and inside the image) only."""
     optical = camera_pose.inverse().transform_points(samples)
     fx, fy, cx, cy = camera
     depth = np.maximum(optical[:, 2], 1e-6)
@@ -115,12 +115,18 @@ def _on_surface(samples, points, camera_pose, camera, tolerance, share, min_samp
     v = np.round(optical[:, 1] / depth * fy + cy).astype(int)
     height, width = points.shape[:2]
     inside = (optical[:, 2] > 0.3) & (u >= 0) & (u < width) & (v >= 0) & (v < height)
-    if inside.sum() < min_samples:
+    return optical[inside, 2], points[v[inside], u[inside], 2]
+
+
+def _on_surface(samples, points, camera_pose, camera, tolerance, share, min_samples):
+    """Whether map points lie on what the camera sees: `share` of those in view within `tolerance`
+    of their own depth; None when fewer than `min_samples` are in view."""
+    own, seen = _depths_in_view(samples, points, camera_pose, camera)
+    if len(own) < min_samples:
         return None
-    seen = points[v[inside], u[inside], 2]
     with np.errstate(invalid="ignore"):
-        on_surface = np.isfinite(seen) & (np.abs(seen - optical[inside, 2]) <= tolerance)
-    return bool(on_surface.sum() >= share * inside.sum())
+        on_surface = np.isfinite(seen) & (np.abs(seen - own) <= tolerance)
+    return bool(on_surface.sum() >= share * len(own))
 
 
 def continues_beyond(observed, cluster_points, shape, points, camera_pose, camera, options=None) -> Optional[str]:
@@ -161,22 +167,15 @@ def top_confirmed(observed, class_height, points, camera_pose, camera, options=N
     top = float(observed.centre[2] + observed.dimensions[2] / 2.0)
     if camera is None or class_height - top < options.top_tolerance:
         return False
-    fx, fy, cx, cy = camera
     fractions = np.array([-0.3, 0.0, 0.3])
     heights = top + (class_height - top) * np.array([0.35, 0.65, 0.95])
     local = np.array([[a * observed.dimensions[0], b * observed.dimensions[1], 0.0]
                       for a in fractions for b in fractions])
     footprint = observed.pose.transform_points(local)[:, :2]
     samples = np.array([[x, y, z] for x, y in footprint for z in heights])
-    optical = camera_pose.inverse().transform_points(samples)
-    ahead = optical[:, 2] > 0.3
-    u = np.round(optical[:, 0] / np.maximum(optical[:, 2], 1e-6) * fx + cx).astype(int)
-    v = np.round(optical[:, 1] / np.maximum(optical[:, 2], 1e-6) * fy + cy).astype(int)
-    height, width = points.shape[:2]
-    inside = ahead & (u >= 0) & (u < width) & (v >= 0) & (v < height)
-    if inside.sum() < 0.5 * len(samples):
+    own, seen = _depths_in_view(samples, points, camera_pose, camera)
+    if len(own) < 0.5 * len(samples):
         return False  # that space is mostly out of the view
-    seen = points[v[inside], u[inside], 2]
     with np.errstate(invalid="ignore"):
-        beyond = np.isfinite(seen) & (seen > optical[inside, 2] + options.background_gap)
+        beyond = np.isfinite(seen) & (seen > own + options.background_gap)
     return bool(beyond.sum() >= options.confirmed_share * len(samples))

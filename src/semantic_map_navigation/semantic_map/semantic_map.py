@@ -6,8 +6,8 @@ filtered with weights by confidence.  A confident detection far from every objec
 starts a provisional instance.  Once that instance has been seen `min_support` times and a
 movable object of its class has been found missing where the map had it (its belief fell under
 `relocate_below`), the object is relocated there: it moved.  Objects the annotated world does not
-mark movable (the room's doors) are never relocated, and their class starts no instances.  Spots are stored relative to their
-objects, so they move and turn with them.
+mark movable (the room's doors) are never relocated, and their class starts no instances.  Spots
+are stored relative to their objects, so they move and turn with them.
 """
 import logging
 from dataclasses import dataclass, field
@@ -290,7 +290,8 @@ class SemanticMap:
             if not track.provisional or track.observations < self.options.min_support:
                 continue
             class_name = self.world.object(name).class_name
-            missing = [obj for obj in self._candidates(class_name) if obj.movable and not self.tracks[obj.name].provisional
+            missing = [obj for obj in self._candidates(class_name) if obj.movable
+                       and not self.tracks[obj.name].provisional
                        and self.tracks[obj.name].belief < self.options.relocate_below]
             if not missing:
                 continue
