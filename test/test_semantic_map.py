@@ -67,6 +67,19 @@ def test_far_detection_of_a_believed_object_is_provisional_until_the_object_is_m
     assert semantic_map.track(FRIDGE).relocations == 1
 
 
+def test_marking_an_object_missing_relocates_it_at_once_to_a_sighting_seen_twice(world):
+    """The table is glimpsed elsewhere while the robot works on the fridge; find-object then fails
+    where the map had it: the map moves it to the sighting then, not at the next frame."""
+    semantic_map = SemanticMap(world)
+    for stamp in (1.0, 1.1):
+        semantic_map.observe([seen("table", 1.0, 1.5, 0.0, confidence=0.8, stamp=stamp)], stamp=stamp)
+    assert semantic_map.object_pose(TABLE).position[:2] != pytest.approx([1.0, 1.5])  # still believed
+    semantic_map.mark_missing(TABLE)
+    assert semantic_map.object_pose(TABLE).position[:2] == pytest.approx([1.0, 1.5])
+    assert "table-seen-1" not in semantic_map.tracks and semantic_map.track(TABLE).relocations == 1
+    assert semantic_map.track(TABLE).last_seen == 1.1  # when it was seen there, not now
+
+
 def test_a_door_is_never_relocated_and_a_door_seen_far_from_both_starts_nothing(world):
     """The annotated world does not mark the room's doors movable: a wall labelled door in mid-room,
     seen again and again while the real doors are out of view, moves neither door."""
@@ -293,6 +306,51 @@ def test_an_object_found_again_by_looking_around_has_its_facing_open_again(world
     ok, message = actions.look_around(FRIDGE, _NeverStop())
     assert ok and message == "found after turning 0 deg"
     assert not semantic_map.facing_decided(FRIDGE)
+
+
+def test_look_around_first_looks_where_the_map_relocated_the_object(world):
+    """find-object failed; marking the table missing relocated it to a sighting whose estimate is
+    turned round, so its front spot's views lie outside the room: look-around looks from the other
+    side's view, sees it, and turns nothing around."""
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+    semantic_map = SemanticMap(world)
+    seen_at = (4.5, -0.3)  # turned: its front spot 0.95 m south of it, the views short of it out of the room
+    sighting = semantic_map.observe([seen("table", *seen_at, np.pi / 2, confidence=0.8, stamp=1.0)], 1.0).created[0]
+    semantic_map.observe([seen("table", *seen_at, np.pi / 2, confidence=0.8, stamp=1.1)], 1.1)
+
+    class SeesOnlyTheSighting(_RecordingRobot):
+        def __init__(self, pose):
+            super().__init__(pose)
+            self.time, self.looked = 2.0, []
+
+        def now(self):
+            return self.time
+
+        def move_to(self, x, y, yaw, context):
+            if not semantic_map.world.bounds_min[1] <= y <= semantic_map.world.bounds_max[1]:
+                return False, "goal lies outside the map"
+            return super().move_to(x, y, yaw, context)
+
+        def look_at(self, point, context):
+            self.looked.append(np.asarray(point)[:2])
+            return True
+
+        def perceive(self, frames, context):
+            self.time += 1.0
+            if np.linalg.norm(self.looked[-1] - seen_at) < 0.5:  # as a detection of the real table would
+                semantic_map.observe([seen("table", *seen_at, np.pi / 2, stamp=self.time)], self.time)
+            return super().perceive(frames, context)
+
+    robot = SeesOnlyTheSighting((0.5, 2.5, 0.0))  # 2.8 m from the annotated table, 4.9 m from the sighting
+    actions = FetchActions(robot, semantic_map)
+    ok, _ = actions.find_object(TABLE, _NeverStop())
+    assert not ok and sighting not in semantic_map.tracks  # relocated when marked missing
+    spot, twin = semantic_map.spot_pose("table-front-spot"), semantic_map.spot_pose_turned("table-front-spot")
+    ok, message = actions.look_around(TABLE, _NeverStop())
+    assert ok and message == "seen where the map relocated it", message
+    assert np.linalg.norm(robot.looked[-1] - seen_at) < 0.5
+    assert np.cos(robot.goals[-1][2] - twin.yaw) == pytest.approx(1.0)  # from the other side's view
+    assert semantic_map.spot_pose("table-front-spot").yaw == pytest.approx(spot.yaw, abs=0.3)  # not turned
 
 
 def test_trying_the_other_side_of_a_blocked_spot_decides_no_facing(world):

@@ -224,9 +224,11 @@ class SemanticMap:
 
     def mark_missing(self, name):
         """The robot looked where the map has the object and did not find it (find-object failed):
-        the next confident detection of its class anywhere may relocate it."""
+        the next confident detection of its class anywhere may relocate it, and a sighting elsewhere
+        already seen `min_support` times relocates it at once."""
         track = self.tracks[name]
         track.belief = min(track.belief, 0.5 * self.options.relocate_below)
+        self._merge_provisional()
 
     def turn_symmetric(self, name):
         """Turn a symmetric object's estimate by 180 deg (the same object to the camera), which moves

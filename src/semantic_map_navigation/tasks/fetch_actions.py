@@ -26,6 +26,7 @@ class FetchOptions:
     look_around_frames: int = 2
     look_around_places: int = 4  # places (from coverage waypoints) to turn around at
     look_around_spacing: float = 1.0  # m: a place this near one already looked from adds little
+    moved_estimate: float = 0.5  # m: the estimate moved this far from where find-object looked: look there first
     look_height: float = 0.7  # m: where the head looks at the furniture
     standoff: float = 0.6  # m short of the spot where the robot stops to look at the object whole
     refine_views: int = 5  # frames taken there to correct the object's pose
@@ -61,6 +62,7 @@ class FetchActions:
         self.look_places = list(look_places)  # (x, y, yaw) to look around from when turning in place fails
         self.door_failures = {}
         self.seen_from = {}  # object name -> base pose (x, y, yaw) it was last found from
+        self.looked_at = {}  # object name -> the map point find-object last looked at for it
 
     def table(self):
         """PDDL action name -> implementation."""
@@ -82,6 +84,18 @@ class FetchActions:
     def find_object(self, name, context):
         if self.mode == "geometric":
             return True, "geometric mode: the annotated world is taken as true"
+        if self._look_where_the_map_has_it(name, context):
+            return True, "seen where the map expects it"
+        belief = self.map.track(name).belief
+        self.map.mark_missing(name)
+        return False, f"not seen where the map expects it (belief was {belief:.2f})"
+
+    def _look_where_the_map_has_it(self, name, context, any_side=False):
+        """Look at the object's estimate, from partway along its spot when it is too far or too near
+        to be seen well from here; True when the map saw it.  Where it looked is kept, so that
+        look-around can tell an estimate that moved since.  `any_side`: the estimate's facing is
+        not known (a sighting's completion may have it turned), so when no view along its spot can
+        be reached, the other side's and then look places at a good distance are tried."""
         x, y, _ = self.robot.base_pose()
         centre = self._object_centre(name)
         spots = [spot.name for spot in self.map.world.spots if spot.object_name == name]
@@ -90,26 +104,51 @@ class FetchActions:
             # Too far for the segmentation to be sure, or so near that the object overflows the
             # view: look from partway along its spot instead, as far back as there is room
             # (furniture may stand between the spot and the robot).
-            for standoff in self.options.find_standoffs:
-                ok, why = self._move_to_spot(name, spots[0], standoff, context)
-                if ok:
+            for view in self._find_views(spots[0], centre, any_side):
+                ok, why = self.robot.move_to(*view, context)
+                if ok or context.should_stop():
                     break
-                LOG.info("find-object %s: no view from %.1f m short of %s (%s)", name, standoff, spots[0], why)
+                LOG.info("%s: no view from (%.2f, %.2f) (%s)", name, view[0], view[1], why)
         since = self.robot.now()
+        self.looked_at[name] = centre
         self.robot.look_at(centre, context)
         self.robot.perceive(self.options.find_frames, context)
         if self._seen_since(name, since):
             self.seen_from[name] = self.robot.base_pose()
-            return True, "seen where the map expects it"
-        belief = self.map.track(name).belief
-        self.map.mark_missing(name)
-        return False, f"not seen where the map expects it (belief was {belief:.2f})"
+            return True
+        return False
+
+    def _find_views(self, spot, centre, any_side):
+        """Base poses `find_standoffs` short of the spot; with `any_side`, then those of the spot with
+        its object turned around, then look places between `find_nearest` and `find_distance` from
+        the object, nearest the robot first, facing it."""
+        sides = (self.map.spot_pose(spot), self.map.spot_pose_turned(spot)) if any_side else (self.map.spot_pose(spot),)
+        for pose in sides:
+            for standoff in self.options.find_standoffs:
+                yield (pose.position[0] - standoff * np.cos(pose.yaw), pose.position[1] - standoff * np.sin(pose.yaw),
+                       pose.yaw)
+        if not any_side:
+            return
+        here = np.array(self.robot.base_pose()[:2])
+        places = [p for p in self.look_places
+                  if self.options.find_nearest < np.hypot(p[0] - centre[0], p[1] - centre[1]) <= self.options.find_distance]
+        for px, py, _ in sorted(places, key=lambda p: np.hypot(p[0] - here[0], p[1] - here[1])):
+            yield px, py, float(np.arctan2(centre[1] - py, centre[0] - px))
 
     def look_around(self, name, context):
         if self.mode == "geometric":
             return False, "geometric mode does not look"
         since = self.robot.now()
         options = self.options
+        looked = self.looked_at.get(name)
+        if looked is not None and np.hypot(*(self._object_centre(name)[:2] - looked[:2])) > options.moved_estimate:
+            # Marking it missing let a sighting elsewhere (seen more than once already) relocate
+            # it: look there before turning around.
+            LOG.info("look-around %s: the map relocated it since find-object looked; looking there", name)
+            if self._look_where_the_map_has_it(name, context, any_side=True):
+                self.map.reopen_facing(name)
+                return True, "seen where the map relocated it"
+            self.map.mark_missing(name)
         looked_from = []
         while len(looked_from) <= options.look_around_places:
             if looked_from:
