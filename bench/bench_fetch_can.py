@@ -65,9 +65,19 @@ def through_ros(job, port):
         start = time.perf_counter()
         run = subprocess.run(command, env=env, capture_output=True, text=True, timeout=1800)
         # the executor's one-line result ("task SUCCEEDED ..." / "task FAILED ...: why")
-        result = next((line.split("]: ", 1)[-1] for line in reversed((run.stdout + run.stderr).splitlines())
-                       if "]: task " in line), f"exit status {run.returncode}")
+        lines = [line for line in (run.stdout + run.stderr).splitlines() if line.strip()]
+        # else the last line said, e.g. fetch_can's own one-line error when ROS is not sourced
+        result = next((line.split("]: ", 1)[-1] for line in reversed(lines) if "]: task " in line),
+                      f"exit status {run.returncode}: {lines[-1] if lines else 'no output'}")
         return run.returncode == 0, time.perf_counter() - start, result
+
+
+def ros_package_found():
+    import subprocess
+    try:
+        return subprocess.run(["rospack", "find", "semantic_map_navigation"], capture_output=True).returncode == 0
+    except FileNotFoundError:  # no ROS on PATH at all
+        return False
 
 
 def main():
@@ -81,6 +91,9 @@ def main():
     parser.add_argument("--through-ros", type=int, default=0, metavar="N",
                         help="also run the first N semantic runs of each robot through fetch_can.launch")
     args = parser.parse_args()
+    if args.through_ros and not ros_package_found():
+        parser.error("--through-ros: the package semantic_map_navigation is not on ROS_PACKAGE_PATH "
+                     "(run the benchmark under ./with_env.sh)")
     configs = [(mode, "model") for mode in ("semantic", "geometric")] + ([("semantic", "truth")] if args.oracle else [])
     seeds = [None] + list(range(args.first_seed, args.first_seed + args.rearrangements))
     jobs = [(seed, robot, mode, labels, args.model) for robot in args.robots for mode, labels in configs for seed in seeds]

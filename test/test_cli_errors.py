@@ -191,3 +191,12 @@ def test_an_unindexed_bag_suggests_rosbag_reindex(tmp_path):
     result = run("bag_to_dataset", tmp_path / "cut.bag", tmp_path / "ds", "--world", WORLD)
     assert_refused(result, 1, "rosbag reindex")
     assert not (tmp_path / "ds").exists()
+
+
+def test_bench_fetch_can_refuses_through_ros_outside_the_ros_environment():
+    # Before any in-process run: the ROS runs would otherwise fail only after all of those.
+    env = {key: value for key, value in os.environ.items() if not key.startswith("ROS")}
+    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + "/usr/bin" + os.pathsep + "/bin"
+    result = subprocess.run([sys.executable, os.path.join(ROOT, "bench", "bench_fetch_can.py"), "--through-ros", "1",
+                             "--rearrangements", "0"], capture_output=True, text=True, timeout=120, env=env)
+    assert_refused(result, 2, "--through-ros", "ROS_PACKAGE_PATH", "with_env.sh")
