@@ -40,8 +40,10 @@ class SimNavigationTest(unittest.TestCase):
         return self.client.get_state(), self.client.get_goal_status_text()
 
     def base_in_map(self):
+        # The pose now, not the buffer's latest, which may predate the result: at 4x real time a
+        # listener 50 ms behind sees the base 0.2 s before it stopped turning to the goal's yaw.
         transform = self.tf_buffer.lookup_transform(self.profile.frames["map"], self.profile.frames["base"],
-                                                    rospy.Time(0), rospy.Duration(1.0))
+                                                    rospy.Time.now(), rospy.Duration(5.0))
         q = transform.transform.rotation
         yaw = np.arctan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y ** 2 + q.z ** 2))
         return transform.transform.translation.x, transform.transform.translation.y, yaw
