@@ -73,10 +73,15 @@ def through_ros(job, port):
 
 
 def ros_package_found():
-    import subprocess
+    """As fetch_can finds its launch file: rospack must know the package."""
     try:
-        return subprocess.run(["rospack", "find", "semantic_map_navigation"], capture_output=True).returncode == 0
-    except FileNotFoundError:  # no ROS on PATH at all
+        import rospkg
+    except ImportError:
+        return False
+    try:
+        rospkg.RosPack().get_path("semantic_map_navigation")
+        return True
+    except rospkg.ResourceNotFound:
         return False
 
 

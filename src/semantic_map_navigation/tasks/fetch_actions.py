@@ -53,6 +53,11 @@ class FetchOptions:
     arrival_yaw: float = np.radians(8.0)
 
 
+def short_of(pose, standoff):
+    """The base pose (x, y, yaw) `standoff` metres behind a spot pose, facing as the spot does."""
+    return (pose.position[0] - standoff * np.cos(pose.yaw), pose.position[1] - standoff * np.sin(pose.yaw), pose.yaw)
+
+
 class FetchActions:
     def __init__(self, robot, semantic_map, mode="semantic", options=None, look_places=()):
         if mode not in MODES:
@@ -125,8 +130,7 @@ class FetchActions:
         sides = (self.map.spot_pose(spot), self.map.spot_pose_turned(spot)) if any_side else (self.map.spot_pose(spot),)
         for pose in sides:
             for standoff in self.options.find_standoffs:
-                yield (pose.position[0] - standoff * np.cos(pose.yaw), pose.position[1] - standoff * np.sin(pose.yaw),
-                       pose.yaw)
+                yield short_of(pose, standoff)
         if not any_side:
             return
         here = np.array(self.robot.base_pose()[:2])
@@ -381,10 +385,9 @@ class FetchActions:
         (unless acting on it already decided which way it faces).  Trying the other side asks the
         map where the spot would be; the estimate turns only when that side is the one reached."""
         def go(pose):
-            x = pose.position[0] - standoff * np.cos(pose.yaw)
-            y = pose.position[1] - standoff * np.sin(pose.yaw)
-            ok, why = self.robot.move_to(x, y, pose.yaw, context)
-            return ok, why, self._distance_from(x, y, pose.yaw) if ok else np.inf
+            goal = short_of(pose, standoff)
+            ok, why = self.robot.move_to(*goal, context)
+            return ok, why, self._distance_from(*goal) if ok else np.inf
 
         ok, why, off = go(self.map.spot_pose(spot))
         arrived = ok and off <= self.options.arrival_xy
