@@ -6,7 +6,8 @@ import pytest
 
 from semantic_map_navigation.camera_geometry import depth_to_points
 from semantic_map_navigation.geometry import Pose, turned_about, wrap_angle
-from semantic_map_navigation.localisation.box_registration import facing_evidence, register_box, shape_boxes, shape_centre
+from semantic_map_navigation.localisation.box_registration import (facing_evidence, register_box, shape_boxes, shape_centre,
+                                                                  top_at_class_height)
 from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.sim.render import Renderer
@@ -14,16 +15,17 @@ from semantic_map_navigation.sim.render import Renderer
 FRIDGE, TABLE = "room73b2-hitachi-fiesta-refrigerator", "room73b2-karimoku-table"
 
 
-def view(world, robot, object_name, bearing, distance, rng):
+def view(world, robot, object_name, bearing, distance, rng, look_height=0.7):
     """Noisy depth points (map frame) seen by `robot`'s camera from `distance` m off the object's box
-    centre, at `bearing` (rad, in the object's frame: 0 is straight in front)."""
+    centre, at `bearing` (rad, in the object's frame: 0 is straight in front), looking at its
+    centre `look_height` m above the floor."""
     profile = load_profile(robot)
     camera = profile.camera.scaled(320, 240)
     centre = world.box_centre(object_name)
     direction = world.object_pose(object_name).yaw + bearing
     x, y = centre[0] + distance * np.cos(direction), centre[1] + distance * np.sin(direction)
     base = Pose.from_xyz_yaw(x, y, 0.0, direction + np.pi)
-    target = base.inverse().transform_points(np.array([[centre[0], centre[1], 0.7]]))[0]
+    target = base.inverse().transform_points(np.array([[centre[0], centre[1], look_height]]))[0]
     camera_pose = base.compose(profile.optical_in_base(*profile.look_at_angles(target)))
     frame = Renderer(world, camera).render(camera_pose, rng)
     return camera_pose.transform_points(depth_to_points(frame.depth, camera).reshape(-1, 3)), (x, y)
@@ -223,3 +225,25 @@ def test_a_front_seen_with_a_pose_a_little_off_is_still_a_front(worlds):
                 for dyaw in (-2.0, 2.0):
                     estimate = truth.compose(Pose.from_xyz_yaw(0.0, dy, 0.0, np.radians(dyaw)))
                     assert front_evidence(points, world.object(FRIDGE), estimate) == 1, (world.name, bearing, dy, dyaw)
+
+
+DRAWER = "room73b2-hrp2-parts-drawer"
+
+
+@pytest.mark.parametrize("robot", ["pr2", "hrp2"])
+def test_only_the_fridge_tops_out_at_the_fridge_height(room, robot):
+    """A fit of the fridge's shape that the labels did not confirm counts only where the points on it
+    top out at 1.45 m: the fridge seen with its top in view does, the drawer's front (1.13 m, the
+    wall behind it) fitted as a fridge does not, and a view that cuts off the top confirms nothing."""
+    fridge, rng = room.object(FRIDGE), np.random.default_rng(5)
+    points, _ = view(room, robot, FRIDGE, 0.0, 1.5, rng, look_height=1.25)
+    result = register_box(points, fridge, off(room.object_pose(FRIDGE), 0.04, -0.03, 2.0))
+    assert result.pose is not None, result.reason
+    assert top_at_class_height(points, fridge, result.pose)
+    low, _ = view(room, robot, FRIDGE, 0.0, 1.5, rng, look_height=0.5)
+    assert not top_at_class_height(low, fridge, room.object_pose(FRIDGE))
+    drawer_points, _ = view(room, robot, DRAWER, 0.0, 1.5, rng, look_height=1.0)
+    # the fridge's door face on the drawer's front
+    front_shift = room.object(DRAWER).box_max[0] - fridge.box_max[0]
+    on_drawer = room.object_pose(DRAWER).compose(Pose.from_xyz_yaw(front_shift, 0.0, 0.0, 0.0))
+    assert not top_at_class_height(drawer_points, fridge, on_drawer)

@@ -4,7 +4,8 @@ import pytest
 from semantic_map_navigation.geometry import Pose
 from semantic_map_navigation.rearrange import RearrangeOptions, rearrange, validity_problems
 from semantic_map_navigation.robot_profile import load_profile
-from semantic_map_navigation.sim.grid import occupancy_grid
+from semantic_map_navigation.sim.base import BaseDrive, integrate
+from semantic_map_navigation.sim.grid import OccupancyGrid, occupancy_grid
 from semantic_map_navigation.sim.head import Head
 from semantic_map_navigation.sim.planner import PlanningError, plan_path
 from semantic_map_navigation.sim.simulator import SimConfig, Simulator
@@ -87,6 +88,30 @@ def run_to_goal(sim, goal, limit=120.0):
     while sim.base.goal.status == "active" and sim.time < limit:
         sim.step(render=False)
     return sim.base.goal
+
+
+def test_a_goal_whose_plan_first_leads_away_from_it_is_reached():
+    """The goal is 1.2 m away behind a wall 4 m long: the plan goes round it, for a long while
+    farther from the goal than at the start.  move_base follows such a plan; it must not count as
+    no progress."""
+    resolution = 0.05
+    occupied = np.zeros((120, 120), dtype=bool)  # 6 x 6 m, origin (0, 0); rows are y
+    occupied[[0, -1], :] = occupied[:, [0, -1]] = True
+    occupied[58:62, 0:80] = True  # the wall, y 2.9-3.1 m, x 0-4 m
+    grid = OccupancyGrid(occupied, np.zeros(2), resolution)
+    profile = load_profile("hrp2")
+    base = BaseDrive(profile, grid)
+    pose, goal = np.array([1.0, 2.4, 0.0]), np.array([1.0, 3.6, 0.0])
+    state = base.set_goal(pose, goal, 0.0)
+    farthest = 0.0
+    now, dt = 0.0, 0.05
+    while state.status == "active" and now < 200.0:
+        pose = integrate(pose, base.step(pose, pose, now, dt), dt)
+        farthest = max(farthest, float(np.hypot(*(pose[:2] - goal[:2]))))
+        now += dt
+    assert state.status == "succeeded", state.text
+    assert farthest > 3.0  # it did go the long way round
+    assert np.hypot(*(pose[:2] - goal[:2])) <= base.tolerance.xy + 1e-9
 
 
 @pytest.mark.parametrize("robot", ["pr2", "hrp2"])

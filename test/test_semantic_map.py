@@ -417,3 +417,38 @@ def test_an_estimate_turned_90_deg_whose_spots_are_blocked_is_searched_and_appro
         assert ok and at_spot, (message, errors)
     else:
         assert not ok and "blocked" in message, message
+
+
+@pytest.mark.parametrize("there", [True, False])
+def test_an_approach_whose_labels_miss_the_object_registers_its_shape(world, there):
+    """The labels miss the fridge on the approach (the FCN's false negatives): its shape, registered
+    independently of them, still brings the robot to its real spot; where no fridge stands, the
+    approach fails as not seen rather than stopping at a spot of nothing."""
+    from semantic_map_navigation.sim.manipulation import ManipulationTolerance
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+    from semantic_map_navigation.tasks.sim_robot import SimRobot
+
+    class LabelsMissIt(SimRobot):
+        def perceive(self, frames, context):
+            for _ in range(frames):  # the frames come, and no detection from them
+                while self.sim.step(render=True) is None:
+                    pass
+            return frames
+
+    real = world.copy()
+    if not there:
+        real.object(FRIDGE).pose = Pose.from_xyz_yaw(5.72, -1.0, 0.0, np.pi)  # moved away along the wall
+    estimate = world.copy()
+    estimate.object(FRIDGE).pose = Pose.from_xyz_yaw(5.64, 1.53, 0.0, np.pi + np.radians(4.0))  # 9 cm, 4 deg off
+    semantic_map = SemanticMap(estimate)
+    sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
+    actions = FetchActions(LabelsMissIt(sim), semantic_map)
+    ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
+    if not there:
+        assert not ok and message.startswith("not seen on the approach"), message
+        return
+    assert ok, message
+    spot = real.spot_pose("fridge-front-spot")
+    tolerance = ManipulationTolerance()
+    assert np.hypot(*(sim.true_pose[:2] - spot.position[:2])) <= tolerance.xy
+    assert abs(np.arctan2(np.sin(sim.true_pose[2] - spot.yaw), np.cos(sim.true_pose[2] - spot.yaw))) <= tolerance.yaw

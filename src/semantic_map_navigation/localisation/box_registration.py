@@ -391,3 +391,21 @@ def facing_evidence(points, world_object, pose):
         return here
     _, centre = shape_centre(*shape_boxes(world_object))
     return -front_evidence(points, world_object, turned_about(pose, centre, np.pi))
+
+
+def top_at_class_height(points, world_object, pose, tolerance=0.08, margin=0.05, above=0.5, min_points=50):
+    """Whether the points on the registered object (`pose`: over its footprint grown by `margin`,
+    up to `above` m over its class's height) top out at that height, within `tolerance`.  A face
+    of a lower cabinet, or of a wall, fits a box face as well as the object's own; the top tells
+    them apart.  False as well when too few points lie there or the top is out of view (nothing
+    confirms it then): look at it with its top in view."""
+    points = np.asarray(points, float).reshape(-1, 3)
+    points = points[np.all(np.isfinite(points), axis=1)]
+    local = pose.inverse().transform_points(points)
+    top = float(world_object.box_max[2])
+    heights = points[:, 2] - pose.position[2]
+    near = (np.all((local[:, :2] >= world_object.box_min[:2] - margin) &
+                   (local[:, :2] <= world_object.box_max[:2] + margin), axis=1) & (heights <= top + above))
+    if near.sum() < min_points:
+        return False
+    return bool(abs(np.percentile(heights[near], 99) - top) <= tolerance)

@@ -13,7 +13,9 @@ from .planner import PlanningError, plan_path
 class GoalTolerance:
     xy: float = 0.05  # m
     yaw: float = 0.05  # rad
-    stuck_after: float = 10.0  # s without progress before a goal is aborted
+    # s without progress before a goal is aborted.  Progress is along the plan, as move_base's
+    # controller follows it: a plan around furniture may first lead away from the goal.
+    stuck_after: float = 10.0
     planner: float = 0.25  # m: a goal inside an obstacle moves to free space this near (navfn's default_tolerance)
     recoveries: int = 2  # re-plans from where the base stopped before a blocked goal is aborted
 
@@ -25,7 +27,7 @@ class GoalState:
     status: str = "active"  # active | succeeded | aborted | preempted
     text: str = ""
     recoveries_left: int = 0
-    best_distance: float = np.inf
+    best_distance: float = np.inf  # m: the least length of plan left so far
     best_yaw_error: float = np.inf
     last_progress: float = 0.0
 
@@ -112,8 +114,9 @@ class BaseDrive:
         to_goal = goal.goal[:2] - position
         distance = np.linalg.norm(to_goal)
         yaw_error = wrap_angle(goal.goal[2] - yaw)
-        if distance < goal.best_distance - 0.02 or abs(yaw_error) < goal.best_yaw_error - 0.05:
-            goal.best_distance = min(goal.best_distance, distance)
+        left = self._plan_left(position)
+        if left < goal.best_distance - 0.02 or abs(yaw_error) < goal.best_yaw_error - 0.05:
+            goal.best_distance = min(goal.best_distance, left)
             goal.best_yaw_error = min(goal.best_yaw_error, abs(yaw_error))
             goal.last_progress = now
         if distance <= self.tolerance.xy and abs(yaw_error) <= self.tolerance.yaw:
@@ -135,20 +138,35 @@ class BaseDrive:
         body = np.array([c * world_velocity[0] + s * world_velocity[1], -s * world_velocity[0] + c * world_velocity[1]])
         return np.array([body[0], body[1], wz])
 
-    def _lookahead_point(self, position):
+    def _nearest_on_path(self, position):
+        """The index of the path segment nearest `position`, and the nearest point on it."""
         path = self.goal.path
-        if len(path) < 2:
-            return path[-1]
-        # Nearest segment, then walk `lookahead` metres further along the path.
         starts, ends = path[:-1], path[1:]
         seg = ends - starts
         lengths = np.maximum(np.linalg.norm(seg, axis=1), 1e-9)
         along = np.clip(np.einsum("ij,ij->i", position - starts, seg) / lengths ** 2, 0.0, 1.0)
         nearest = starts + seg * along[:, None]
         index = int(np.argmin(np.linalg.norm(nearest - position, axis=1)))
+        return index, nearest[index]
+
+    def _plan_left(self, position):
+        """Metres of plan left from `position`: to the nearest point on it, then along it to the goal."""
+        path = self.goal.path
+        if len(path) < 2:
+            return float(np.linalg.norm(path[-1] - position))
+        index, point = self._nearest_on_path(position)
+        rest = np.vstack([point, path[index + 1:]])
+        return float(np.linalg.norm(point - position) + np.sum(np.linalg.norm(np.diff(rest, axis=0), axis=1)))
+
+    def _lookahead_point(self, position):
+        path = self.goal.path
+        if len(path) < 2:
+            return path[-1]
+        # Nearest segment, then walk `lookahead` metres further along the path.
+        index, point = self._nearest_on_path(position)
+        ends = path[1:]
         remaining = self.lookahead
-        point = nearest[index]
-        for i in range(index, len(seg)):
+        for i in range(index, len(ends)):
             segment_left = np.linalg.norm(ends[i] - point)
             if segment_left >= remaining:
                 return point + (ends[i] - point) / max(segment_left, 1e-9) * remaining
@@ -178,6 +196,7 @@ class BaseDrive:
                 self.replan_after_backing = False
                 try:
                     self.goal.path, self.goal.last_progress = self._plan(believed_pose, true_pose, self.goal.goal), now
+                    self.goal.best_distance = np.inf  # progress along the new plan
                 except PlanningError as error:
                     self.goal.status, self.goal.text = "aborted", f"{self.blocked}; then {error}"
                     return np.zeros(3)

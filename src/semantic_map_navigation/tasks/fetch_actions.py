@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import wrap_angle
-from ..localisation.box_registration import facing_evidence, register_box
+from ..localisation.box_registration import facing_evidence, register_box, top_at_class_height
 
 LOG = logging.getLogger(__name__)
 MODES = ("semantic", "geometric")
@@ -40,6 +40,7 @@ class FetchOptions:
     registration_recheck: float = 0.05  # m
     registration_recheck_yaw: float = np.radians(3.0)
     max_registrations: int = 2
+    top_view_below: float = 0.2  # m: a registration the labels did not confirm looks this far below the top
     # An approach that fails searches the object's shape on every axis and tries once more; from
     # where it was found, then from up to `search_views` look places this far (m) from it.
     search_shape: bool = True
@@ -285,6 +286,7 @@ class FetchActions:
     def _approach(self, name, spot, context):
         ok, why = self._move_to_spot(name, spot, self.options.standoff, context)
         if ok:
+            unseen = False
             for _ in range(self.options.max_refinements):
                 before = self.map.spot_pose(spot)
                 since = self.robot.now()
@@ -292,7 +294,9 @@ class FetchActions:
                 self.robot.look_at(self._object_centre(name), context)
                 self.robot.perceive(self.options.refine_views, context)
                 if not self._seen_since(name, since):
-                    return False, "not seen on the approach"
+                    # The labels missed it; its shape, registered independently of them, may not.
+                    unseen = True
+                    break
                 after = self.map.spot_pose(spot)
                 moved = float(np.linalg.norm(after.position[:2] - before.position[:2]))
                 if moved < self.options.refine_threshold and \
@@ -302,7 +306,10 @@ class FetchActions:
                 ok, why = self._move_to_spot(name, spot, self.options.standoff, context)
                 if not ok:
                     break
-            if self.options.register_shape and self._register_shape(name, spot, context):
+            registered = self.options.register_shape and self._register_shape(name, spot, context, unseen)
+            if unseen and not registered:
+                return False, "not seen on the approach"
+            if registered:
                 ok, why = self._drive_to_spot_precisely(name, spot, context)
                 if ok:
                     return True, why
@@ -341,29 +348,36 @@ class FetchActions:
         moved = float(np.linalg.norm(after.position[:2] - before.position[:2]))
         return True, f"at the spot (its shape registered; it moved {moved * 100:.0f} cm)"
 
-    def _register_once(self, name, context):
+    def _register_once(self, name, context, unlabelled=False):
         """Look at the object and register its shape in the next depth frame; the map takes a good
         fit.  Its front features (the fridge's handle) then tell the facing: where they should stand
         out and the face is flat, the robot is looking at its back, and the estimate is turned
-        around.  Returns (Registration or None without a frame, whether it was turned around)."""
-        self.robot.look_at(self._object_centre(name), context)
+        around.  `unlabelled`: the labels did not see it here, so nothing but the shape says this is
+        the object; a fit whose top is not at the class's height is refused.  Returns
+        (Registration or None without a frame, whether it was turned around)."""
+        obj = self.map.world.object(name)
+        target = self._object_centre(name)
+        if unlabelled:  # its top in view, for the check
+            target[2] = obj.box_max[2] - self.options.top_view_below
+        self.robot.look_at(target, context)
         points = self.robot.observe_points(context) if not context.should_stop() else None
         if points is None:
             return None, False
-        obj = self.map.world.object(name)
         result = register_box(points, obj, self.map.object_pose(name), viewpoint=self.robot.base_pose()[:2])
+        if result.pose is not None and unlabelled and not top_at_class_height(points, obj, result.pose):
+            result.pose, result.reason = None, "unlabelled, and its top is not at the class's height"
         if result.pose is None:
             return result, False
         self.map.place_measured(name, result.pose)
         return result, self._decide_facing_from_front(name, points, result.pose)
 
-    def _register_shape(self, name, spot, context):
+    def _register_shape(self, name, spot, context, unlabelled=False):
         """Register the object's shape to the depth points seen from the stand-off and put the map's
         estimate there, in the frame the robot has now, so that the short drive that follows ends at
         the spot as the object really stands (odometry drift and map error since then cancel).
-        True when the last look registered it."""
+        True when the last look registered it.  `unlabelled`: see _register_once."""
         for _ in range(self.options.max_registrations):
-            result, turned_around = self._register_once(name, context)
+            result, turned_around = self._register_once(name, context, unlabelled)
             if result is None or result.pose is None:
                 LOG.info("approach %s: shape not registered (%s); keeping the estimate", name,
                          "no depth frame" if result is None else result.reason)
