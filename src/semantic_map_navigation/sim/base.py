@@ -114,7 +114,9 @@ class BaseDrive:
         to_goal = goal.goal[:2] - position
         distance = np.linalg.norm(to_goal)
         yaw_error = wrap_angle(goal.goal[2] - yaw)
-        left = self._plan_left(position)
+        # The nearest point on the plan, found once per step for both the progress and the lookahead.
+        nearest = self._nearest_on_path(position) if len(goal.path) >= 2 else None
+        left = self._plan_left(position, nearest)
         if left < goal.best_distance - 0.02 or abs(yaw_error) < goal.best_yaw_error - 0.05:
             goal.best_distance = min(goal.best_distance, left)
             goal.best_yaw_error = min(goal.best_yaw_error, abs(yaw_error))
@@ -125,7 +127,7 @@ class BaseDrive:
         if now - goal.last_progress > self.tolerance.stuck_after:
             goal.status, goal.text = "aborted", f"no progress for {self.tolerance.stuck_after:.0f} s"
             return np.zeros(3)
-        target = self._lookahead_point(position)
+        target = self._lookahead_point(nearest)
         direction = target - position
         max_speed = self.profile.max_velocity[0]
         # Slow down near the goal so the acceleration limit can stop the base in time.
@@ -149,21 +151,22 @@ class BaseDrive:
         index = int(np.argmin(np.linalg.norm(nearest - position, axis=1)))
         return index, nearest[index]
 
-    def _plan_left(self, position):
-        """Metres of plan left from `position`: to the nearest point on it, then along it to the goal."""
+    def _plan_left(self, position, nearest):
+        """Metres of plan left from `position`: to the `nearest` (index, point) on it, then along it
+        to the goal."""
         path = self.goal.path
-        if len(path) < 2:
+        if nearest is None:
             return float(np.linalg.norm(path[-1] - position))
-        index, point = self._nearest_on_path(position)
+        index, point = nearest
         rest = np.vstack([point, path[index + 1:]])
         return float(np.linalg.norm(point - position) + np.sum(np.linalg.norm(np.diff(rest, axis=0), axis=1)))
 
-    def _lookahead_point(self, position):
+    def _lookahead_point(self, nearest):
+        """From the `nearest` (index, point) on the plan, `lookahead` metres further along it."""
         path = self.goal.path
-        if len(path) < 2:
+        if nearest is None:
             return path[-1]
-        # Nearest segment, then walk `lookahead` metres further along the path.
-        index, point = self._nearest_on_path(position)
+        index, point = nearest
         ends = path[1:]
         remaining = self.lookahead
         for i in range(index, len(ends)):
