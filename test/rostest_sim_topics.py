@@ -16,6 +16,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from semantic_map_navigation.ros.recognition_msgs import BoundingBoxArray
 from semantic_map_navigation.robot_profile import load_profile
+from semantic_map_navigation.srv import Manipulate
 from semantic_map_navigation.ros import messages
 
 
@@ -118,6 +119,19 @@ class SimTopicsTest(unittest.TestCase):
         for parent, child in (("map", "odom"), ("odom", "base"), ("base", "base_link"), ("base_link", "head_pan"),
                               ("head_pan", "head_tilt"), ("head_tilt", "camera"), ("camera", "optical")):
             self.tf_buffer.lookup_transform(frames[parent], frames[child], rospy.Time(0), rospy.Duration(1.0))
+
+    def test_a_manipulation_answers_after_its_sim_time(self):
+        """/sim/manipulate answers after the attempt's sim time (~manipulation_time), as the
+        in-process robot's attempt takes; here it fails (the robot is at its start, far from the
+        fridge's spot), which takes the same time."""
+        rospy.wait_for_service("/sim/manipulate", 10.0)
+        call = rospy.ServiceProxy("/sim/manipulate", Manipulate)
+        start = rospy.get_time()
+        response = call("open-door", "", "room73b2-hitachi-fiesta-refrigerator", "fridge-front-spot")
+        elapsed = rospy.get_time() - start
+        self.assertFalse(response.success)
+        self.assertIn("from the real 'fridge-front-spot'", response.message)
+        self.assertGreaterEqual(elapsed, rospy.get_param("/sim/manipulation_time", 4.0) - 0.05)
 
     def test_zz_non_finite_commands_are_dropped_and_counted(self):
         """Runs last (the sim goes on afterwards, but its base must not have moved to NaN)."""

@@ -13,6 +13,7 @@ from semantic_map_navigation.sim.manipulation import Manipulator
 from semantic_map_navigation.sim.render import Renderer
 from semantic_map_navigation.sim.simulator import SimConfig, Simulator
 from semantic_map_navigation.tasks.fetch_can import run_fetch_can
+from semantic_map_navigation.tasks.sim_robot import SimRobot
 from semantic_map_navigation.world import load_world
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -161,6 +162,19 @@ def test_manipulation_needs_the_real_spot(world):
     ok, message = Manipulator().attempt(sim, "open-door", None, FRIDGE, "fridge-front-spot")
     assert not ok and "12 cm" in message
     assert sim.world.object(FRIDGE).part("door").hinge.angle == 0.0
+
+
+@pytest.mark.parametrize("offset, succeeds", [((0.0, 0.0), True), ((0.3, 0.0), False)])
+def test_a_manipulation_takes_the_manipulators_time_standing_still(world, offset, succeeds):
+    """The attempt's duration is the Manipulator's (sim_node's /sim/manipulate waits the same),
+    whether it succeeds or not, and the base does not move meanwhile."""
+    sim = sim_at_spot(world, "fridge-front-spot", offset)
+    robot = SimRobot(sim, manipulator=Manipulator(duration=2.5))
+    start, pose = sim.time, sim.true_pose.copy()
+    ok, _ = robot.manipulate("open-door", None, FRIDGE, "fridge-front-spot", _NeverStop())
+    assert ok == succeeds
+    assert sim.time - start == pytest.approx(2.5, abs=sim.config.step * 1.01)
+    assert sim.true_pose == pytest.approx(pose, abs=1e-9)
 
 
 # ---------------------------------------------------------------------- the task on the simulator
@@ -394,7 +408,6 @@ def test_an_estimate_turned_90_deg_whose_spots_are_blocked_is_searched_and_appro
     from semantic_map_navigation.semantic_map.perception import Perception
     from semantic_map_navigation.sim.manipulation import ManipulationTolerance
     from semantic_map_navigation.tasks.fetch_actions import FetchActions, FetchOptions
-    from semantic_map_navigation.tasks.sim_robot import SimRobot
     real = rearrange(world, 1033)
     real.robot_start = Pose.from_xyz_yaw(4.5, -0.04, 0.0, -1.27)  # where the look-around had found it
     estimate = world.copy()

@@ -36,9 +36,12 @@ class SpotError:
 
 
 class Manipulator:
-    def __init__(self, tolerance=None, open_angle=1.9):
+    def __init__(self, tolerance=None, open_angle=1.9, duration=4.0):
         self.tolerance = tolerance or ManipulationTolerance()
         self.open_angle = open_angle
+        # Sim seconds an attempt takes, succeeded or not, with the base standing still: the arm's
+        # motion, which this model does not have, still takes the robot's time.
+        self.duration = duration
         self.holding = None  # name of the object in the gripper
         self.holding_object = None
         self.spot_errors = []  # a SpotError per attempt, for the benchmark's last-metre figures

@@ -10,12 +10,11 @@ from ..sim.planner import PlanningError
 
 
 class SimRobot:
-    def __init__(self, sim, perception=None, manipulator=None, labels="model", move_timeout=120.0,
-                 manipulation_time=4.0):
+    def __init__(self, sim, perception=None, manipulator=None, labels="model", move_timeout=120.0):
         self.sim, self.perception = sim, perception
         self.manipulator = manipulator or Manipulator()
         self.labels = labels  # model | truth: the FCN, or the simulator's true labels (an oracle)
-        self.move_timeout, self.manipulation_time = move_timeout, manipulation_time
+        self.move_timeout = move_timeout
 
     def now(self):
         return self.sim.time
@@ -95,5 +94,5 @@ class SimRobot:
 
     def manipulate(self, action, target, furniture, spot, context):
         ok, message = self.manipulator.attempt(self.sim, action, target, furniture, spot)
-        self._run(self.manipulation_time, context)
+        self._run(self.manipulator.duration, context)
         return ok, message
