@@ -102,6 +102,23 @@ def test_a_wall_beside_the_fridge_does_not_pull_it(room, robot):
                 assert distance <= 0.02 and yaw <= 2.0, (gap, distance_off, dx, dy, dyaw, distance, yaw)
 
 
+@pytest.mark.parametrize("robot", ["pr2", "hrp2"])
+def test_a_neighbour_flush_with_the_fridges_side_does_not_drag_it(room, robot):
+    """Regression (tuning layout 1075): a bookshelf stands behind the fridge, its corner flush with
+    the fridge's side and beyond the fridge's back.  Seen from that side, its points pulled the
+    shape along the face: from the true pose to no match at all, from a few cm off to a face 90 deg
+    off."""
+    world = rearrange(room, 1075, RearrangeOptions())
+    truth = world.object_pose(FRIDGE)
+    for bearing_deg in (-92.0, -105.0):
+        points, viewpoint = view(world, robot, FRIDGE, np.radians(bearing_deg), 1.4, np.random.default_rng(5))
+        for dx, dy, dyaw in ((0.0, 0.0, 0.0), (0.05, -0.04, 3.0), (-0.06, 0.03, -4.0)):
+            result = register_box(points, world.object(FRIDGE), off(truth, dx, dy, dyaw), viewpoint)
+            assert result.pose is not None, (bearing_deg, dx, dy, dyaw, result.reason)
+            distance, yaw = errors(result, truth)
+            assert distance <= 0.02 and yaw <= 2.0, (bearing_deg, dx, dy, dyaw, distance, yaw)
+
+
 def test_a_fridge_seen_from_its_side_and_estimated_90_deg_off_is_turned_back(worlds):
     """In rearranged rooms objects stand apart, so a view from the side shows a side face.  (In the
     original room furniture flanks the fridge and only its front shows: a face of 0.54 m fits its

@@ -185,16 +185,33 @@ def _seen_distances(current, lows, highs, camera, normals):
 def _fit(points, lows, highs, options, camera=None, normals=None):
     """ICP of the shape to `points` given in the hypothesised object frame, seen from `camera` (x, y
     in that frame, or None) with the points' surface `normals`.  Returns the points' correction
-    (angle, shift: p' = R p + t), the RMS and count of the matched points and a score."""
+    (angle, shift: p' = R p + t), the RMS and count of the matched points and a score.
+
+    Points of a neighbour flush with a face, overhanging its end, pull the shape along that face in
+    the wide trims, and can drag a start that fitted off the object (tuning seed 1075: the fridge's
+    true pose slid 1.3 m towards the bookshelf beside its side, to no match at all; a start 5 cm
+    off slid until a face 90 deg off fitted better).  So for a closed shape the ICP also runs from
+    the narrow trims alone, and the better of the two, by score, is the fit.  An open frame (the
+    table: its top and legs) keeps the wide trims only: with both, three tuning layouts (1049,
+    1055, 1063) newly failed to place the can, 20-70 cm off the table's spot."""
+    if camera is not None:
+        camera, normals = np.asarray(camera, float), np.asarray(normals, float)
+    stages = (options.trims, options.trims[-2:]) if is_closed(lows) else (options.trims,)
+    fits = [_icp(points, lows, highs, options, trims, camera, normals) for trims in stages]
+    return min(fits, key=lambda fit: fit[-1])
+
+
+def _icp(points, lows, highs, options, trims, camera, normals):
+    """_fit's ICP through the trims given, wide to narrow."""
     angle, shift = 0.0, np.zeros(2)
     current = points.copy()
     if camera is not None:
-        camera, normals = np.asarray(camera, float).copy(), np.asarray(normals, float).copy()
-    for trim in options.trims:
+        camera, normals = camera.copy(), normals.copy()
+    for trim in trims:
         for _ in range(options.iterations):
             target, distance, _ = _seen_distances(current, lows, highs, camera, normals)
             matched = distance < trim
-            if matched.sum() < 3:
+            if matched.sum() < 3:  # run off the points
                 return angle, shift, np.inf, 0, np.inf
             step_angle, step_shift = _planar_step(current[matched], target[matched], distance[matched])
             current[:, :2] = _rotate(current[:, :2], step_angle) + step_shift
@@ -204,13 +221,18 @@ def _fit(points, lows, highs, options, camera=None, normals=None):
             angle, shift = angle + step_angle, _rotate(shift[None], step_angle)[0] + step_shift
             if abs(step_angle) < 1e-5 and np.linalg.norm(step_shift) < 1e-5:
                 break
+    return (angle, shift) + _fit_quality(current, lows, highs, options, camera, normals)
+
+
+def _fit_quality(current, lows, highs, options, camera, normals):
+    """(RMS, count of the matched points, score) of points as they lie on the shape now."""
     _, distance, any_face = _seen_distances(current, lows, highs, camera, normals)
     matched = distance < options.trims[-1]
     rms = float(np.sqrt(np.mean(distance[matched] ** 2))) if matched.any() else np.inf
     # A hypothesis that leaves points unmatched (a face longer than the side it was put on) pays
     # for each of them; the points by any face, seen or not, so that hypotheses compare alike.
     score = float(np.mean(np.minimum(any_face, options.trims[-2]) ** 2))
-    return angle, shift, rms, int(matched.sum()), score
+    return rms, int(matched.sum()), score
 
 
 def _near_box(local, heights, box_min, box_max, options):
