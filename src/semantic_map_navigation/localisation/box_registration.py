@@ -193,7 +193,7 @@ def _fit(points, lows, highs, options, camera=None, normals=None):
     off slid until a face 90 deg off fitted better).  So for a closed shape the ICP also runs from
     the narrow trims alone, and the better of the two, by score, is the fit.  An open frame (the
     table: its top and legs) keeps the wide trims only: with both, three tuning layouts (1049,
-    1055, 1063) newly failed to place the can, 20-70 cm off the table's spot."""
+    1055, 1063) newly failed to place the can (1049 and 1055: 19-71 cm off the table's spot)."""
     if camera is not None:
         camera, normals = np.asarray(camera, float), np.asarray(normals, float)
     stages = (options.trims, options.trims[-2:]) if is_closed(lows) else (options.trims,)
