@@ -202,7 +202,7 @@ def _fit(points, lows, highs, options, camera=None, normals=None):
 
 
 def _icp(points, lows, highs, options, trims, camera, normals):
-    """_fit's ICP through the trims given, wide to narrow."""
+    """_fit's ICP through the trims given, wide to narrow; returns what _fit does."""
     angle, shift = 0.0, np.zeros(2)
     current = points.copy()
     if camera is not None:
@@ -221,18 +221,13 @@ def _icp(points, lows, highs, options, trims, camera, normals):
             angle, shift = angle + step_angle, _rotate(shift[None], step_angle)[0] + step_shift
             if abs(step_angle) < 1e-5 and np.linalg.norm(step_shift) < 1e-5:
                 break
-    return (angle, shift) + _fit_quality(current, lows, highs, options, camera, normals)
-
-
-def _fit_quality(current, lows, highs, options, camera, normals):
-    """(RMS, count of the matched points, score) of points as they lie on the shape now."""
     _, distance, any_face = _seen_distances(current, lows, highs, camera, normals)
     matched = distance < options.trims[-1]
     rms = float(np.sqrt(np.mean(distance[matched] ** 2))) if matched.any() else np.inf
     # A hypothesis that leaves points unmatched (a face longer than the side it was put on) pays
     # for each of them; the points by any face, seen or not, so that hypotheses compare alike.
     score = float(np.mean(np.minimum(any_face, options.trims[-2]) ** 2))
-    return rms, int(matched.sum()), score
+    return angle, shift, rms, int(matched.sum()), score
 
 
 def _near_box(local, heights, box_min, box_max, options):
