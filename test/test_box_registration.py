@@ -6,8 +6,8 @@ import pytest
 
 from semantic_map_navigation.camera_geometry import depth_to_points
 from semantic_map_navigation.geometry import Pose, turned_about, wrap_angle
-from semantic_map_navigation.localisation.box_registration import (facing_evidence, register_box, shape_boxes, shape_centre,
-                                                                  top_at_class_height)
+from semantic_map_navigation.localisation.box_registration import (RegistrationOptions, facing_evidence, register_box,
+                                                                  seen_through, shape_boxes, shape_centre, top_at_class_height)
 from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.sim.render import Renderer
@@ -18,7 +18,7 @@ FRIDGE, TABLE = "room73b2-hitachi-fiesta-refrigerator", "room73b2-karimoku-table
 def view(world, robot, object_name, bearing, distance, rng, look_height=0.7):
     """Noisy depth points (map frame) seen by `robot`'s camera from `distance` m off the object's box
     centre, at `bearing` (rad, in the object's frame: 0 is straight in front), looking at its
-    centre `look_height` m above the floor."""
+    centre `look_height` m above the floor; and the camera's position (x, y, z)."""
     profile = load_profile(robot)
     camera = profile.camera.scaled(320, 240)
     centre = world.box_centre(object_name)
@@ -28,7 +28,7 @@ def view(world, robot, object_name, bearing, distance, rng, look_height=0.7):
     target = base.inverse().transform_points(np.array([[centre[0], centre[1], look_height]]))[0]
     camera_pose = base.compose(profile.optical_in_base(*profile.look_at_angles(target)))
     frame = Renderer(world, camera).render(camera_pose, rng)
-    return camera_pose.transform_points(depth_to_points(frame.depth, camera).reshape(-1, 3)), (x, y)
+    return camera_pose.transform_points(depth_to_points(frame.depth, camera).reshape(-1, 3)), tuple(camera_pose.position)
 
 
 def off(pose, dx, dy, dyaw_deg):
@@ -119,6 +119,55 @@ def test_a_neighbour_flush_with_the_fridges_side_does_not_drag_it(room, robot):
             assert distance <= 0.02 and yaw <= 2.0, (bearing_deg, dx, dy, dyaw, distance, yaw)
 
 
+def test_a_ray_through_the_shape_is_seen_through_and_one_ending_on_it_is_not():
+    lows, highs = np.array([[0.0, 0.0, 0.67]]), np.array([[1.0, 1.0, 0.7]])  # a table's top
+    camera = np.array([-1.0, 0.5, 1.2])
+    points = np.array([[2.0, 0.5, 0.0],  # the floor behind the top, seen through it
+                       [0.5, 0.5, 0.7],  # on the top
+                       [0.5, 0.5, 0.69],  # on the top, 1 cm deep (noise)
+                       [-0.5, 0.5, 0.0],  # the floor in front of it
+                       [3.7, 0.5, 0.0]])  # the floor just beyond, its ray grazing the top's far edge
+    assert seen_through(points, camera, lows, highs).tolist() == [True, False, False, False, False]
+
+
+@pytest.mark.parametrize("robot", ["pr2", "hrp2"])
+def test_a_table_seen_end_on_and_estimated_90_deg_off_is_not_confirmed(room, robot):
+    """Regression (layout 3542): seen from its end, 1.1 m off, the table's top is cut by the image
+    border; the part in view is near-square and its other axis fits it as well.  Without the
+    camera's height (no see-through check) the registration confirms an estimate 80-85 deg off; with
+    it, the floor seen where that top would stand refuses it, and the search finds the table."""
+    world = rearrange(room, 3542, RearrangeOptions())
+    truth = world.object_pose(TABLE)
+    points, camera = view(world, robot, TABLE, np.radians(90.0), 1.1, np.random.default_rng(1))
+    for dx, dy, dyaw in ((-0.2, -0.07, -81.0), (0.1, 0.1, 85.0)):
+        estimate = off(truth, dx, dy, dyaw)
+        blind = register_box(points, world.object(TABLE), estimate, camera[:2])
+        assert blind.pose is not None and errors(blind, truth, symmetric=True)[1] > 45.0, blind
+        result = register_box(points, world.object(TABLE), estimate, camera)
+        assert result.pose is not None, result.reason
+        distance, yaw = errors(result, truth, symmetric=True)
+        assert distance <= 0.02 and yaw <= 2.0, (dx, dy, dyaw, distance, yaw)
+        assert result.see_through <= RegistrationOptions().max_see_through
+
+
+def test_a_table_estimated_90_deg_off_from_close_by_is_found_or_refused_never_confirmed(worlds):
+    """From close by (1 m), the search may not tell the pose either; then the registration fails
+    (the task looks again from elsewhere), but it never returns the wrong axis."""
+    refused = 0
+    for world in worlds[1:]:
+        truth = world.object_pose(TABLE)
+        for bearing_deg, distance_off in ((90.0, 1.0), (-90.0, 1.0), (90.0, 1.2), (-90.0, 1.2)):
+            points, camera = view(world, "pr2", TABLE, np.radians(bearing_deg), distance_off, np.random.default_rng(2))
+            result = register_box(points, world.object(TABLE), off(truth, 0.1, 0.1, 85.0), camera)
+            if result.pose is None:
+                assert "sees through" in result.reason, result.reason
+                refused += 1
+                continue
+            distance, yaw = errors(result, truth, symmetric=True)
+            assert distance <= 0.02 and yaw <= 2.0, (world.name, bearing_deg, distance_off, distance, yaw)
+    assert refused < 8  # some view tells it
+
+
 def test_a_fridge_seen_from_its_side_and_estimated_90_deg_off_is_turned_back(worlds):
     """In rearranged rooms objects stand apart, so a view from the side shows a side face.  (In the
     original room furniture flanks the fridge and only its front shows: a face of 0.54 m fits its
@@ -151,14 +200,14 @@ def test_the_table_top_is_registered_modulo_its_symmetry(worlds):
 def test_a_search_finds_an_estimate_turned_and_moved_beyond_the_icp(worlds, name, bearing_deg, dx, dy, dyaw):
     """The estimates a failed approach leaves (its axis 60-90 deg off and 0.3-0.4 m away): the search
     recovers them to the same 2 cm and 2 deg (the axis: which way the object faces stays the front
-    features' to tell); for the table, the plain registration does not."""
+    features' to tell); for the table, the plain registration without the camera's height does not."""
     rng = np.random.default_rng(int(abs(dyaw)))
     recovered_by_plain = 0
     for world in worlds[1:]:
         truth = world.object_pose(name)
         points, viewpoint = view(world, "pr2", name, np.radians(bearing_deg), 1.6, rng)
         estimate = off(truth, dx, dy, dyaw)
-        plain = register_box(points, world.object(name), estimate, viewpoint)
+        plain = register_box(points, world.object(name), estimate, viewpoint[:2])  # no see-through check
         recovered_by_plain += plain.pose is not None and max(np.array(errors(plain, truth, True)) / (0.02, 2.0)) <= 1.0
         result = register_box(points, world.object(name), estimate, viewpoint, search=True)
         assert result.pose is not None, result.reason
@@ -166,7 +215,7 @@ def test_a_search_finds_an_estimate_turned_and_moved_beyond_the_icp(worlds, name
         flipped = turned_about(truth, shape_centre(*shape_boxes(world.object(name)))[1], np.pi)
         distance, yaw = min(errors(result, truth), errors(result, flipped))
         assert distance <= 0.02 and yaw <= 2.0, (world.name, distance, yaw)
-    if name == TABLE:  # not near-square: the plain registration tries its own axis only
+    if name == TABLE:  # not near-square, and without the camera's height nothing says its axis is wrong
         assert recovered_by_plain == 0
 
 

@@ -10,7 +10,9 @@ furniture, the wall behind) are left out.  Points on a top face pull only where 
 edges, so a top seen from above fixes the object sideways, as the ends of a face seen from the
 front do.  A near-square footprint is also tried turned by 90 degrees; hypotheses are compared on
 the same points with a truncated quadratic.  A turn by 180 degrees is a different front but the
-same shape, so which way the object faces stays the caller's (the map's) decision.
+same shape, so which way the object faces stays the caller's (the map's) decision.  With the
+camera's position, the rays to the points it saw count as well: a shape that the camera saw the
+floor through does not stand there.
 """
 from dataclasses import dataclass
 from typing import Optional
@@ -46,6 +48,14 @@ class RegistrationOptions:
     # farther than this from the best's makes the view ambiguous.
     search_ambiguity: float = 1.1
     search_agreement: float = 0.1  # m
+    # See-through: with the camera's height known, a ray from the camera to a point it saw that
+    # passes through the shape (its boxes shrunk by `see_through_margin`, so that a ray grazing an
+    # edge does not count) says the shape does not stand there.  Each such point costs a hypothesis
+    # what a point left unmatched does; a fit that more than `max_see_through` of the points
+    # around it see past is refused.
+    see_through_margin: float = 0.02  # m
+    max_see_through: float = 0.03
+    max_rays: int = 2000  # subsampled above this, for speed
 
 
 @dataclass
@@ -56,6 +66,7 @@ class Registration:
     correction: float  # m the box centre moved from the estimate
     turned: float  # rad the result is turned from the estimate
     reason: str = ""  # why it failed
+    see_through: float = 0.0  # points the camera saw through the fit's shape, per point around it
 
 
 def shape_boxes(world_object, small_share=0.05, closed_coverage=0.5):
@@ -156,6 +167,20 @@ def seen_matches(targets, boxes, lows, highs, camera_xy, normals, tolerance=1e-6
     return np.any(((on_low & towards_low) | (on_high & towards_high)) & aligned, axis=1)
 
 
+def seen_through(points, camera, lows, highs, margin=0.02):
+    """Whether the camera's ray to each point (N, 3; camera (3,), in the shape's frame) passes
+    through one of the boxes (P, 3), each shrunk by `margin` (at most a third of its size), before
+    it reaches the point: the camera saw past where the shape would be."""
+    shrink = np.minimum(margin, (highs - lows) / 3.0)
+    low, high = (lows + shrink)[:, None], (highs - shrink)[:, None]  # (P, 1, 3)
+    ray = np.asarray(points, float) - camera  # (N, 3)
+    ray = np.where(np.abs(ray) < 1e-9, 1e-9, ray)
+    to_low, to_high = (low - camera) / ray, (high - camera) / ray  # (P, N, 3): ray fractions at the planes
+    enters = np.max(np.minimum(to_low, to_high), axis=2)
+    leaves = np.min(np.maximum(to_low, to_high), axis=2)
+    return np.any((enters < leaves) & (leaves > 0.0) & (enters < 1.0), axis=0)
+
+
 def _planar_step(points, targets, distance, damping=1e-4):
     """Gauss-Newton step (angle, shift) moving points (N, 3) on the floor plane to reduce their
     distances to `targets` (their nearest points on the shape).  Point-to-surface: a point on a face
@@ -250,6 +275,36 @@ def _hypotheses(half, options, search):
     return hypotheses
 
 
+def _rays(points, viewpoint, estimate, options):
+    """(camera (3,), points (M, 3), M per point around the estimate) in the estimate's frame, for
+    the see-through check: the points around the estimate at any height, the floor included (the
+    floor seen where a table's top would be tells most), subsampled; None without the camera's
+    height (`viewpoint` x, y only)."""
+    if viewpoint is None or len(viewpoint) < 3:
+        return None
+    camera = estimate.inverse().transform_points(np.asarray(viewpoint, float)[None, :3])[0]
+    camera[2] = viewpoint[2] - estimate.position[2]
+    weight = 1.0
+    if len(points) > options.max_rays:
+        weight = len(points) / options.max_rays
+        points = points[np.random.default_rng(1).choice(len(points), options.max_rays, replace=False)]
+    return camera, points, weight
+
+
+def _with_see_through(fit, rays, around, lows, highs, centre, options):
+    """The fit with the share of the `around` points whose rays pass through its shape put before
+    its score, and the score raised by them, each costing what an unmatched point does."""
+    if rays is None or around == 0:
+        return fit[:-1] + (0.0, fit[-1])
+    camera, points, weight = rays
+    relative = _pose_of(fit, Pose(), centre)  # the fit in the estimate's frame
+    to_fit = relative.inverse()
+    through = seen_through(to_fit.transform_points(points), to_fit.transform_points(camera[None])[0], lows, highs,
+                           options.see_through_margin)
+    share = float(through.sum()) * weight / around
+    return fit[:-1] + (share, fit[-1] + share * options.trims[-2] ** 2)
+
+
 def _pose_of(fit, estimate, centre):
     """The object's origin pose in the map from a fit (turn, start, angle, shift, ...): moved by
     `start`, turned by `turn` about the shape's centre, then moved by the inverse of the points'
@@ -269,16 +324,25 @@ def _apart(a, b, centre, options):
     return np.linalg.norm(_centre_in_map(a, centre) - _centre_in_map(b, centre)) > options.search_agreement
 
 
-def register_box(points, world_object, estimate, viewpoint=None, options=None, search=False):
+def register_box(points, world_object, estimate, viewpoint=None, options=None, search=False,
+                 search_when_seen_through=True):
     """Register `world_object`'s shape (its parts) to `points` (N, 3) in the map, starting from
     `estimate` (its origin pose in the map).  Returns a Registration; on failure its pose is None
     and `reason` says why (too few points, a poor fit, or a fit too far from the estimate or
     explaining too few of the points there: the object is not there).
 
     A near-square object found turned by 90 degrees could face either way along its new axis (the
-    two fit alike); `viewpoint` (x, y of the camera in the map) decides: the robot looks at it from
-    in front, so the front faces the camera.  `search` tries every axis (see RegistrationOptions)
-    for an estimate that may be turned or moved well beyond what the ICP alone recovers."""
+    two fit alike); `viewpoint` (x, y of the camera in the map, or x, y, z) decides: the robot looks
+    at it from in front, so the front faces the camera.  `search` tries every axis (see
+    RegistrationOptions) for an estimate that may be turned or moved well beyond what the ICP
+    alone recovers.
+
+    With the camera's height (`viewpoint` x, y, z), what the camera saw through also counts: a fit
+    that the rays to the points around it pass through is refused, and a plain registration whose
+    best fit is so refused searches instead (`search_when_seen_through`).  A view of the table's
+    end, cut by the image border, shows a near-square part of its top, which the ICP fits turned
+    by 90 degrees as well as its own way (layout 3542: the estimate was 90 deg off and every
+    approach confirmed it); only the floor seen where that top would stand tells them apart."""
     options = options or RegistrationOptions()
     lows, highs = shape_boxes(world_object)
     box_min, box_max = world_object.box_min.astype(float), world_object.box_max.astype(float)
@@ -287,14 +351,16 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     local = estimate.inverse().transform_points(points)
     local[:, 2] = points[:, 2] - estimate.position[2]
     half, centre = shape_centre(lows, highs)
-    if search:  # a disc holding the box whichever way it is turned, and moved as far as the starts go
-        reach = (np.linalg.norm(np.maximum(np.abs(box_min[:2] - centre), np.abs(box_max[:2] - centre)))
-                 + options.crop_margin + options.search_shift)
-        inside = ((np.linalg.norm(local[:, :2] - centre, axis=1) < reach) & (points[:, 2] > options.floor_clearance)
-                  & (local[:, 2] < box_max[2] + options.crop_margin))
+    # a disc holding the box whichever way it is turned, and moved as far as a search's starts go
+    reach = (np.linalg.norm(np.maximum(np.abs(box_min[:2] - centre), np.abs(box_max[:2] - centre)))
+             + options.crop_margin + options.search_shift)
+    in_disc = (np.linalg.norm(local[:, :2] - centre, axis=1) < reach) & (local[:, 2] < box_max[2] + options.crop_margin)
+    if search:
+        inside = in_disc & (points[:, 2] > options.floor_clearance)
     else:
         inside = _near_box(local, points[:, 2], box_min, box_max, options)
     chosen = local[inside]
+    around_estimate = len(chosen)
     if len(chosen) > options.max_points:
         chosen = chosen[np.random.default_rng(0).choice(len(chosen), options.max_points, replace=False)]
     if len(chosen) < options.min_points:
@@ -307,6 +373,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     camera = None if viewpoint is None or (search and not is_closed(lows)) else \
         estimate.inverse().transform_points(np.array([[viewpoint[0], viewpoint[1], 0.0]]))[0, :2]
     normals = surface_normals(chosen) if camera is not None else None
+    rays = _rays(local[in_disc], viewpoint, estimate, options)
     best = unturned = None
     fits = []
     for turn, start in _hypotheses(half, options, search):
@@ -319,6 +386,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
             turned_normals = normals.copy()
             turned_normals[:, :2] = _rotate(normals[:, :2], -turn)
         fit = (turn, start) + _fit(hypothesis, lows, highs, options, seen_from, turned_normals)
+        fit = _with_see_through(fit, rays, around_estimate, lows, highs, centre, options)
         fits.append(fit)
         if turn == 0.0 and (unturned is None or fit[-1] < unturned[-1]):
             unturned = fit
@@ -327,7 +395,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
         if best is None or (fit[-1] < best[-1] and (turn == 0.0 or search
                                                     or fit[-1] < options.turn_score_ratio * unturned[-1])):
             best = fit
-    turn, start, angle, shift, rms, matched, _ = best
+    turn, start, angle, shift, rms, matched, see_through, _ = best
     pose = _pose_of(best, estimate, centre)
     if search:
         # A view of part of the object (a corner of the table's top) fits several poses alike:
@@ -357,14 +425,22 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     if matched < options.min_matched_share * around:
         return Registration(None, rms, matched, correction, turned,
                             f"its shape explains only {matched} of {around} points there")
+    if see_through > options.max_see_through:
+        why = f"the camera sees through where it would stand ({see_through:.0%} of the points there)"
+        if search or not search_when_seen_through:
+            return Registration(None, rms, matched, correction, turned, why)
+        found = register_box(points, world_object, estimate, viewpoint, options, search=True)
+        if found.pose is None:
+            found.reason = f"{why}; searched: {found.reason}"
+        return found
     if search:  # polished as a plain registration from where it was found, on the points around it
-        polished = register_box(points, world_object, pose, viewpoint, options)
+        polished = register_box(points, world_object, pose, viewpoint, options, search_when_seen_through=False)
         if polished.pose is None:
             return polished
         correction = float(np.linalg.norm(_centre_in_map(polished.pose, centre) - _centre_in_map(estimate, centre)))
         return Registration(polished.pose, polished.residual, polished.points, correction,
-                            wrap_angle(polished.pose.yaw - estimate.yaw))
-    return Registration(pose, rms, matched, correction, turned)
+                            wrap_angle(polished.pose.yaw - estimate.yaw), see_through=polished.see_through)
+    return Registration(pose, rms, matched, correction, turned, see_through=see_through)
 
 
 def front_features(world_object):

@@ -127,8 +127,8 @@ class RosRobot:
         return False, "stopped" if context.should_stop() else "did not reach the goal in time"
 
     def observe_points(self, context):
-        """The points of the next registered depth image, in the map as TF has the camera then; None
-        when no valid frame came within the frame timeout."""
+        """The points of the next registered depth image and the camera's position, in the map as
+        TF has the camera then; None when no valid frame came within the frame timeout."""
         try:
             depth_msg = rospy.wait_for_message(self.depth_topic, Image, self.frame_timeout)
             info_msg = rospy.wait_for_message(self.depth_info_topic, CameraInfo, self.frame_timeout)
@@ -143,7 +143,7 @@ class RosRobot:
             return None
         depth = messages.image_from_msg(depth_msg).astype(np.float32)
         points = depth_to_points(depth, messages.camera_from_info(info_msg))
-        return camera_pose.transform_points(points.reshape(-1, 3))
+        return camera_pose.transform_points(points.reshape(-1, 3)), camera_pose.position.copy()
 
     def manipulate(self, action, target, furniture, spot, context):
         try:

@@ -240,11 +240,12 @@ class FetchActions:
             if context.should_stop():
                 return None
             self.robot.look_at(self._object_centre(name), context)
-            points = self.robot.observe_points(context)
-            if points is None:
+            observed = self.robot.observe_points(context)
+            if observed is None:
                 return None
+            points, camera = observed
             result = register_box(points, self.map.world.object(name), self.map.object_pose(name),
-                                  viewpoint=self.robot.base_pose()[:2], search=True)
+                                  viewpoint=camera, search=True)
             if result.pose is None:
                 LOG.info("%s: its shape was not found from here (%s)", name, result.reason)
                 continue
@@ -360,10 +361,11 @@ class FetchActions:
         if unlabelled:  # its top in view, for the check
             target[2] = obj.box_max[2] - self.options.top_view_below
         self.robot.look_at(target, context)
-        points = self.robot.observe_points(context) if not context.should_stop() else None
-        if points is None:
+        observed = self.robot.observe_points(context) if not context.should_stop() else None
+        if observed is None:
             return None, False
-        result = register_box(points, obj, self.map.object_pose(name), viewpoint=self.robot.base_pose()[:2])
+        points, camera = observed
+        result = register_box(points, obj, self.map.object_pose(name), viewpoint=camera)
         if result.pose is not None and unlabelled and not top_at_class_height(points, obj, result.pose):
             result.pose, result.reason = None, "unlabelled, and its top is not at the class's height"
         if result.pose is None:

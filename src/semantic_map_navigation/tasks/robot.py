@@ -29,8 +29,9 @@ class Robot(Protocol):
         correction on the way must not move the goal.  Ends within about a centimetre."""
 
     def observe_points(self, context):
-        """(N, 3) points of one fresh registered depth frame in the map (where the robot believes
-        its camera is), or None when none came: for registering an object's shape close up."""
+        """(points (N, 3), camera (3,)): one fresh registered depth frame's points and its camera's
+        position, in the map (where the robot believes its camera is), or None when none came: for
+        registering an object's shape close up (the camera's position tells what it saw through)."""
 
     def manipulate(self, action, target, furniture, spot, context) -> Tuple[bool, str]:
         """open-door / close-door / grasp-object / place-object; (succeeded, message)."""

@@ -84,12 +84,14 @@ class SimRobot:
         return False, "stopped" if context.should_stop() else "did not reach the goal in time"
 
     def observe_points(self, context):
-        """The depth points of the next frame, in the map as the robot believes its camera stands."""
+        """The depth points of the next frame and the camera's position, in the map as the robot
+        believes its camera stands."""
         while not context.should_stop():
             frame = self.sim.step(render=True)
             if frame is not None:
                 points = depth_to_points(frame.frame.depth, self.sim.camera)
-                return self._believed_camera_pose().transform_points(points.reshape(-1, 3))
+                camera = self._believed_camera_pose()
+                return camera.transform_points(points.reshape(-1, 3)), camera.position.copy()
         return None
 
     def manipulate(self, action, target, furniture, spot, context):
