@@ -276,10 +276,10 @@ def _hypotheses(half, options, search):
 
 
 def _rays(points, viewpoint, estimate, options):
-    """(camera (3,), points (M, 3), M per point around the estimate) in the estimate's frame, for
-    the see-through check: the points around the estimate at any height, the floor included (the
-    floor seen where a table's top would be tells most), subsampled; None without the camera's
-    height (`viewpoint` x, y only)."""
+    """(camera (3,), points (M, 3), how many of the `points` each of those stands for), in the
+    estimate's frame, for the see-through check: the points around the estimate at any height, the
+    floor included (the floor seen where a table's top would be tells most), subsampled; None
+    without the camera's height (`viewpoint` x, y only)."""
     if viewpoint is None or len(viewpoint) < 3:
         return None
     camera = estimate.inverse().transform_points(np.asarray(viewpoint, float)[None, :3])[0]
