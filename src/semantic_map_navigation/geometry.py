@@ -81,3 +81,12 @@ def turned_about(pose, point, angle):
     x, y = float(point[0]), float(point[1])
     turned = (pose.compose(Pose.from_xyz_yaw(x, y, 0.0, angle)).compose(Pose.from_xyz_yaw(-x, -y, 0.0, 0.0)))
     return Pose.from_xyz_yaw(turned.position[0], turned.position[1], pose.position[2], turned.yaw)
+
+
+def ray_box_crossings(origins, directions, low, high):
+    """Where rays `origins + t * directions` enter and leave the axis-aligned box [low, high]: the
+    parameters (enter, leave), broadcast over the leading axes (the last is x, y, z).  A ray misses
+    the box where enter > leave; a component of 0 is parallel to that pair of faces."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        to_low, to_high = (low - origins) / directions, (high - origins) / directions
+    return np.nanmax(np.minimum(to_low, to_high), axis=-1), np.nanmin(np.maximum(to_low, to_high), axis=-1)

@@ -19,6 +19,7 @@ import cv2
 import numpy as np
 
 from ..camera_geometry import pixel_rays, project_to_pixels
+from ..geometry import ray_box_crossings
 
 IGNORE = 255
 
@@ -111,11 +112,7 @@ def box_projection_labels(camera_pose, boxes, camera):
         origin = (camera_pose.position - box.pose.position) @ axes
         direction = directions @ axes
         half = box.dimensions / 2.0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t1 = (-half - origin) / direction
-            t2 = (half - origin) / direction
-        t_near = np.nanmax(np.minimum(t1, t2), axis=1)
-        t_far = np.nanmin(np.maximum(t1, t2), axis=1)
+        t_near, t_far = ray_box_crossings(origin, direction, -half, half)
         hit = (t_far >= np.maximum(t_near, 0.0)) & (t_near < nearest)
         nearest[hit] = np.maximum(t_near[hit], 0.0)
         labels[hit] = box.label

@@ -19,7 +19,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..geometry import Pose, turned_about, wrap_angle
+from ..geometry import Pose, ray_box_crossings, turned_about, wrap_angle
 
 
 @dataclass
@@ -173,11 +173,8 @@ def seen_through(points, camera, lows, highs, margin=0.02):
     it reaches the point: the camera saw past where the shape would be."""
     shrink = np.minimum(margin, (highs - lows) / 3.0)
     low, high = (lows + shrink)[:, None], (highs - shrink)[:, None]  # (P, 1, 3)
-    ray = np.asarray(points, float) - camera  # (N, 3)
-    ray = np.where(np.abs(ray) < 1e-9, 1e-9, ray)
-    to_low, to_high = (low - camera) / ray, (high - camera) / ray  # (P, N, 3): ray fractions at the planes
-    enters = np.max(np.minimum(to_low, to_high), axis=2)
-    leaves = np.min(np.maximum(to_low, to_high), axis=2)
+    # rays from the camera that reach their point at 1: (P, N) fractions where they cross each box
+    enters, leaves = ray_box_crossings(camera, np.asarray(points, float) - camera, low, high)
     return np.any((enters < leaves) & (leaves > 0.0) & (enters < 1.0), axis=0)
 
 
