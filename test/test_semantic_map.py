@@ -81,6 +81,22 @@ def test_marking_an_object_missing_relocates_it_at_once_to_a_sighting_seen_twice
     assert semantic_map.track(TABLE).last_seen == 1.1  # when it was seen there, not now
 
 
+def test_two_detections_in_one_frame_are_one_sighting_and_relocate_nothing(world):
+    """Segmentation can label a stretch of white wall fridge in two detections half a metre apart
+    in one frame; that is one sighting, and a missing fridge is not carried there until a second
+    frame sees it again (HRP2 layout 3596: the robot was sent to a fridge in the wall)."""
+    semantic_map = SemanticMap(world)
+    semantic_map.mark_missing(FRIDGE)
+    report = semantic_map.observe([seen("refrigerator", 3.42, -1.33, 1.8, stamp=5.0),
+                                   seen("refrigerator", 3.94, -1.20, 1.8, stamp=5.0)], stamp=5.0)
+    assert report.relocated == [] and report.created == ["refrigerator-seen-1"]
+    assert report.associated == {"0": "refrigerator-seen-1", "1": "refrigerator-seen-1"}
+    assert semantic_map.object_pose(FRIDGE).position[0] == pytest.approx(5.72)
+    report = semantic_map.observe([seen("refrigerator", 3.7, -1.25, 1.8, stamp=5.1)], stamp=5.1)
+    assert report.relocated == [FRIDGE]
+    assert np.linalg.norm(semantic_map.object_pose(FRIDGE).position[:2] - [3.7, -1.25]) < 0.4
+
+
 def test_a_door_is_never_relocated_and_a_door_seen_far_from_both_starts_nothing(world):
     """The annotated world does not mark the room's doors movable: a wall labelled door in mid-room,
     seen again and again while the real doors are out of view, moves neither door."""

@@ -3,7 +3,7 @@
 Objects start where the annotated world puts them.  A detection (a completed object pose with a
 confidence) is associated with the nearest object of its class within `gate`; its pose is then
 filtered with weights by confidence.  A confident detection far from every object of its class
-starts a provisional instance.  Once that instance has been seen `min_support` times and a
+starts a provisional instance.  Once that instance has been seen in `min_support` frames and a
 movable object of its class has been found missing where the map had it (its belief fell under
 `relocate_below`), the object is relocated there: it moved.  Objects the annotated world does not
 mark movable (the room's doors) are never relocated, and their class starts no instances.  Spots
@@ -37,7 +37,7 @@ class Track:
     weight: float = 1.0  # sum of confidences behind the estimate (capped)
     belief: float = 1.0  # that the object is where the map says
     last_seen: float = -np.inf
-    observations: int = 0
+    sightings: int = 0  # frames that saw it (one object split into two detections in a frame is one sighting)
     relocations: int = 0
     provisional: bool = False  # a new instance not yet tied to a known object
     facing_decided: bool = False  # turned around after acting on it: views no longer flip its front
@@ -49,7 +49,7 @@ class MapOptions:
     yaw_gate: float = np.radians(45.0)
     relocate_below: float = 0.35  # belief under which an object is taken to have moved
     miss_factor: float = 0.7  # belief kept after each frame that should have shown the object but did not
-    min_support: int = 2  # sightings of a provisional instance before it can relocate a missing object
+    min_support: int = 2  # sightings (frames) of a provisional instance before it can relocate a missing object
     # m an observed footprint may stick out of the world's bounds, its centre staying inside: a
     # robot on odometry alone (the humanoid) sees a fridge by a wall half a metre off after a few
     # minutes, while a wall labelled fridge is completed behind the wall, centre and all.
@@ -174,14 +174,16 @@ class SemanticMap:
         obj.pose = Pose.from_xyz_yaw(position[0], position[1], obj.pose.position[2], yaw)
         track.weight = min(weight + confidence, self.options.max_weight)
         track.belief = track.belief + (1.0 - track.belief) * observation.confidence
-        track.last_seen, track.observations = observation.stamp, track.observations + 1
+        track.sightings += int(observation.stamp != track.last_seen)
+        track.last_seen = observation.stamp
 
     def _relocate(self, name, observation):
         obj, track = self.world.object(name), self.tracks[name]
         obj.pose = Pose.from_xyz_yaw(observation.pose.position[0], observation.pose.position[1],
                                      obj.pose.position[2], observation.pose.yaw)
         track.weight, track.belief = observation.confidence, max(observation.confidence, 0.5)
-        track.last_seen, track.observations = observation.stamp, track.observations + 1
+        track.sightings += int(observation.stamp != track.last_seen)
+        track.last_seen = observation.stamp
         track.relocations += 1
         track.facing_decided = False
 
@@ -203,7 +205,7 @@ class SemanticMap:
             obj = WorldObject(name, observation.class_name, observation.pose, -half, half, movable=True)
         self.world.objects.append(obj)
         self.tracks[name] = Track(weight=observation.confidence, belief=observation.confidence,
-                                  last_seen=observation.stamp, observations=1, provisional=True)
+                                  last_seen=observation.stamp, sightings=1, provisional=True)
         return name
 
     def place_measured(self, name, pose):
@@ -289,7 +291,7 @@ class SemanticMap:
 
     def _merge_provisional(self, report=None):
         for name, track in list(self.tracks.items()):
-            if not track.provisional or track.observations < self.options.min_support:
+            if not track.provisional or track.sightings < self.options.min_support:
                 continue
             class_name = self.world.object(name).class_name
             missing = [obj for obj in self._candidates(class_name) if obj.movable
@@ -301,7 +303,7 @@ class SemanticMap:
             seen = self.world.object(name)
             LOG.info("%s relocated to (%.2f, %.2f), %.0f deg: missing (belief %.2f) and seen there %d times",
                      moved.name, seen.pose.position[0], seen.pose.position[1], np.degrees(seen.pose.yaw),
-                     self.tracks[moved.name].belief, track.observations)
+                     self.tracks[moved.name].belief, track.sightings)
             self._relocate(moved.name, Observation(class_name, seen.pose, track.belief, track.last_seen))
             self.world.objects.remove(seen)
             del self.tracks[name]
