@@ -334,6 +334,10 @@ class FetchActions:
         before = self.map.spot_pose(spot)
         result, turned_around = self._register_once(name, context)
         if result is None or result.pose is None:
+            # Said, because manipulating from a stance no look confirmed is where a wrong estimate
+            # shows (fresh layout 3630: nothing in view near an estimate 90 deg off).
+            LOG.info("%s: its shape was not registered from the spot (%s); the stance is taken as it is", name,
+                     "no depth frame" if result is None else result.reason)
             return True, "at the spot"
         if turned_around:  # this is its back: its spot is on the other side
             return False, "its back is here: the estimate is turned around to approach its front"
