@@ -42,6 +42,11 @@ class Track:
     provisional: bool = False  # a new instance not yet tied to a known object
     facing_decided: bool = False  # turned around after acting on it: views no longer flip its front
 
+    def saw(self, stamp):
+        """A detection from the frame taken at `stamp`: a new sighting unless that frame already gave one."""
+        self.sightings += int(stamp != self.last_seen)
+        self.last_seen = stamp
+
 
 @dataclass
 class MapOptions:
@@ -174,16 +179,14 @@ class SemanticMap:
         obj.pose = Pose.from_xyz_yaw(position[0], position[1], obj.pose.position[2], yaw)
         track.weight = min(weight + confidence, self.options.max_weight)
         track.belief = track.belief + (1.0 - track.belief) * observation.confidence
-        track.sightings += int(observation.stamp != track.last_seen)
-        track.last_seen = observation.stamp
+        track.saw(observation.stamp)
 
     def _relocate(self, name, observation):
         obj, track = self.world.object(name), self.tracks[name]
         obj.pose = Pose.from_xyz_yaw(observation.pose.position[0], observation.pose.position[1],
                                      obj.pose.position[2], observation.pose.yaw)
         track.weight, track.belief = observation.confidence, max(observation.confidence, 0.5)
-        track.sightings += int(observation.stamp != track.last_seen)
-        track.last_seen = observation.stamp
+        track.saw(observation.stamp)
         track.relocations += 1
         track.facing_decided = False
 
