@@ -481,3 +481,36 @@ def test_an_approach_whose_labels_miss_the_object_registers_its_shape(world, the
     tolerance = ManipulationTolerance()
     assert np.hypot(*(sim.true_pose[:2] - spot.position[:2])) <= tolerance.xy
     assert abs(np.arctan2(np.sin(sim.true_pose[2] - spot.yaw), np.cos(sim.true_pose[2] - spot.yaw))) <= tolerance.yaw
+
+
+@pytest.mark.parametrize("search", [False, True])
+def test_a_spot_from_which_nothing_of_the_object_is_in_view_is_no_stance_to_act_from(world, search):
+    """Regression (fresh layout 3630): the fridge was estimated turned 90 deg from where it stands,
+    its stand-off blocked, so the robot went straight to its spot, from which nothing of the
+    fridge's size was in view around the estimate, and the door was then tried from there, more
+    than a metre off.  Such a stance is no stance to act from: the approach fails, and the search
+    of its shape then brings the robot to its real spot."""
+    from semantic_map_navigation.coverage import coverage_waypoints
+    from semantic_map_navigation.localisation.pipeline import Localiser
+    from semantic_map_navigation.rearrange import rearrange
+    from semantic_map_navigation.semantic_map.perception import Perception
+    from semantic_map_navigation.sim.manipulation import ManipulationTolerance
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions, FetchOptions
+    real = rearrange(world, 3630)
+    real.robot_start = Pose.from_xyz_yaw(4.35, 1.68, 0.0, 0.0)
+    estimate = world.copy()
+    estimate.object(FRIDGE).pose = Pose.from_xyz_yaw(5.49, 1.66, 0.0, np.pi)
+    semantic_map = SemanticMap(estimate)
+    sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
+    perception = Perception(semantic_map, Localiser(class_shapes(world), label_count=len(world.classes)), sim.camera)
+    actions = FetchActions(SimRobot(sim, perception, labels="truth"), semantic_map,
+                           options=FetchOptions(search_shape=search), look_places=coverage_waypoints(world, step=1.0))
+    ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
+    if not search:
+        assert not ok and "nothing of its shape in view from its spot" in message, message
+        return
+    spot = real.spot_pose("fridge-front-spot")
+    tolerance = ManipulationTolerance()
+    off = np.hypot(*(sim.true_pose[:2] - spot.position[:2]))
+    turned = abs(np.arctan2(np.sin(sim.true_pose[2] - spot.yaw), np.cos(sim.true_pose[2] - spot.yaw)))
+    assert ok and off <= tolerance.xy and turned <= tolerance.yaw, (message, off, np.degrees(turned))

@@ -67,6 +67,9 @@ class Registration:
     turned: float  # rad the result is turned from the estimate
     reason: str = ""  # why it failed
     see_through: float = 0.0  # points the camera saw through the fit's shape, per point around it
+    # Failed because too few points lay around the estimate at all: nothing of that size stands
+    # there in view (as against points there that no pose of the shape fits).
+    nothing_near: bool = False
 
 
 def shape_boxes(world_object, small_share=0.05, closed_coverage=0.5):
@@ -362,7 +365,7 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
         chosen = chosen[np.random.default_rng(0).choice(len(chosen), options.max_points, replace=False)]
     if len(chosen) < options.min_points:
         return Registration(None, np.inf, len(chosen), 0.0, 0.0,
-                            f"{len(chosen)} points near the estimate (need {options.min_points})")
+                            f"{len(chosen)} points near the estimate (need {options.min_points})", nothing_near=True)
     # Points are matched only where the shape's faces can be what the camera saw (seen_matches):
     # beside a wall the fridge's hidden side, or the table top's far edge, would take the wall.
     # A search of an open frame (the table's top) starts from poses so far off that the faces

@@ -286,6 +286,7 @@ class FetchActions:
 
     def _approach(self, name, spot, context):
         ok, why = self._move_to_spot(name, spot, self.options.standoff, context)
+        registered = False
         if ok:
             unseen = False
             for _ in range(self.options.max_refinements):
@@ -318,7 +319,7 @@ class FetchActions:
         # The stand-off pose may be blocked where the spot is not: then go straight to the spot.
         ok, why = self._move_to_spot(name, spot, 0.0, context)
         if ok and self.options.register_shape:
-            ok, why = self._correct_from_spot(name, spot, context)
+            ok, why = self._correct_from_spot(name, spot, context, confirmed=registered)
             return (True, why) if ok else (False, f"the stance at the spot: {why}")
         return (True, "at the spot") if ok else (False, f"move_base: {why}")
 
@@ -328,11 +329,17 @@ class FetchActions:
         ok, why = self.robot.drive_precisely(pose.position[0], pose.position[1], pose.yaw, context)
         return self._correct_from_spot(name, spot, context) if ok else (False, why)
 
-    def _correct_from_spot(self, name, spot, context):
+    def _correct_from_spot(self, name, spot, context, confirmed=True):
         """One more look from the spot (the object's face is still whole in view there) corrects
-        what odometry drift or move_base's goal tolerance left."""
+        what odometry drift or move_base's goal tolerance left.  `confirmed`: a look from the
+        stand-off registered the object on this approach.  When none did and nothing of the
+        object's size is in view around the estimate from its own spot, the estimate is wrong (fresh
+        layout 3630: turned 90 deg, its stand-off blocked), and acting from there fails the
+        approach instead, so that its shape is searched."""
         before = self.map.spot_pose(spot)
         result, turned_around = self._register_once(name, context)
+        if result is not None and result.nothing_near and not confirmed:
+            return False, f"nothing of its shape in view from its spot ({result.reason})"
         if result is None or result.pose is None:
             # Said, because manipulating from a stance no look confirmed is where a wrong estimate
             # shows (fresh layout 3630: nothing in view near an estimate 90 deg off).
