@@ -75,6 +75,11 @@ def pose2d_to_matrix(x, y, yaw):
     return np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]])
 
 
+def matrix_to_pose2d(matrix):
+    """x, y, yaw of a planar (3, 3) transform."""
+    return np.array([matrix[0, 2], matrix[1, 2], np.arctan2(matrix[1, 0], matrix[0, 0])])
+
+
 def turned_about(pose, point, angle):
     """A yaw-only `pose` turned by `angle` about `point` (x, y in the pose's own frame, e.g. an
     object's box centre), which stays where it was; the height is kept."""

@@ -31,6 +31,10 @@ class WorldMatchOptions:
     iterations: int = 12
     horizontal_normal: float = 0.7  # a surface counts when its normal's xy part is at least this
     damping: float = 0.02  # per point: holds the directions the view does not constrain
+    # What is held: the points' centre (False), or the camera (True).  Facing a lone wall, a turn
+    # about the points and a shift along the wall fit alike; held at the points, a turn that
+    # corrects the yaw carries the camera along the wall by its distance times the angle.
+    turn_about_camera: bool = False
     huber_scale: float = 0.02  # m: residuals beyond this weigh less, so moved furniture does not outvote the walls
     max_step: float = 0.25  # m: a frame's step from the last correction (at the camera) beyond this is refused
     max_step_angle: float = 0.15  # rad, likewise
@@ -116,7 +120,7 @@ class WorldMatcher:
             normals, residual, keep, _ = self._correspondences(points, camera)
             if len(residual) < options.min_points:
                 return None
-            pivot = points[keep, :2].mean(axis=0)
+            pivot = camera[:2] if options.turn_about_camera else points[keep, :2].mean(axis=0)
             offset = points[keep, :2] - pivot
             # d(residual)/d(tx, ty, angle) for a small turn about the pivot and a shift.
             jacobian = np.column_stack([normals[:, 0], normals[:, 1],

@@ -8,11 +8,7 @@ humanoid) keeps map -> odom where it started, so its walking drift shows in full
 """
 import numpy as np
 
-from ..geometry import pose2d_to_matrix, wrap_angle
-
-
-def _matrix_to_pose2d(matrix):
-    return np.array([matrix[0, 2], matrix[1, 2], np.arctan2(matrix[1, 0], matrix[0, 0])])
+from ..geometry import matrix_to_pose2d, pose2d_to_matrix, wrap_angle
 
 
 class Odometry:
@@ -57,8 +53,8 @@ class Odometry:
         believed = np.asarray(true_pose) + self.error
         believed[2] = wrap_angle(believed[2])
         odom = pose2d_to_matrix(*self.odom_pose)
-        self.map_to_odom = _matrix_to_pose2d(pose2d_to_matrix(*believed) @ np.linalg.inv(odom))
+        self.map_to_odom = matrix_to_pose2d(pose2d_to_matrix(*believed) @ np.linalg.inv(odom))
 
     def believed_pose(self):
         """The base in the map frame as the robot believes it: map -> odom -> base."""
-        return _matrix_to_pose2d(pose2d_to_matrix(*self.map_to_odom) @ pose2d_to_matrix(*self.odom_pose))
+        return matrix_to_pose2d(pose2d_to_matrix(*self.map_to_odom) @ pose2d_to_matrix(*self.odom_pose))

@@ -3,7 +3,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..camera_geometry import depth_to_points
 from ..geometry import Pose
+from ..localisation.world_localiser import WorldLocaliser
 from .base import BaseDrive, GoalTolerance, integrate
 from .depth_noise import DepthNoise
 from .grid import occupancy_grid
@@ -28,6 +30,10 @@ class SimConfig:
     odometry_drift: bool = True
     localisation_error: bool = True
     stamp_jitter: float = 0.004  # s: depth stamps differ from RGB by up to this
+    # A robot without map localisation (the humanoid) corrects map -> odom from its own still
+    # frames, matched to the room's fixed structure (localisation/world_localiser).  Off (the
+    # default: acquisition corrects its labels' poses itself), its walking drift shows in full.
+    world_localisation: bool = False
     tolerance: GoalTolerance = field(default_factory=GoalTolerance)
 
 
@@ -53,6 +59,9 @@ class Simulator:
         self.odometry = Odometry(profile, self.true_pose, self.rng, self.config.odometry_drift,
                                  self.config.localisation_error)
         self.head = Head(profile)
+        # The world's fixed structure is the annotated world's: rearranging moves only furniture.
+        self.localiser = WorldLocaliser(world, self.odometry.map_to_odom) \
+            if self.config.world_localisation and not profile.localised else None
         self.camera = profile.camera.scaled(self.config.width, self.config.height)
         noise = DepthNoise(enabled=self.config.depth_noise)
         self.renderer = Renderer(world, self.camera, noise, self.config.color_noise, seed=self.config.seed)
@@ -91,8 +100,24 @@ class Simulator:
         self.time += dt
         if self.time + 1e-9 >= self.next_frame_time:
             self.next_frame_time += 1.0 / self.config.camera_rate
-            return self.render_frame() if render else None
+            if not render:
+                return None
+            frame = self.render_frame()
+            self._localise(frame)
+            return frame
         return None
+
+    def _still(self, linear=0.02, angular=0.05):
+        """The base and head are at rest (by the commands applied): a frame free of motion blur."""
+        return bool(np.all(np.abs(self.base.velocity[:2]) < linear) and abs(self.base.velocity[2]) < angular
+                    and not self.head.targets)
+
+    def _localise(self, frame):
+        if self.localiser is None or not self._still():
+            return
+        points = depth_to_points(frame.frame.depth, self.camera)
+        self.odometry.map_to_odom = self.localiser.update(points, self.odometry.odom_pose,
+                                                          self.profile.optical_in_base(*self.head.position))
 
     def lighting(self):
         run_gain, run_tint = self.config.light_gain, np.asarray(self.config.light_tint, float)

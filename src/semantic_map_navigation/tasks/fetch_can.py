@@ -39,11 +39,13 @@ class FetchResult:
 
 
 def run_fetch_can(annotated, real, profile, mode="semantic", segmenter=None, labels="model", graph=None,
-                  width=320, height=240, seed=0, max_sim_time=900.0, proba_threshold=0.0):
-    """Run the task once in the simulator; `real` is the world the robot actually lives in."""
+                  width=320, height=240, seed=0, max_sim_time=900.0, proba_threshold=0.0, world_localisation=True):
+    """Run the task once in the simulator; `real` is the world the robot actually lives in.
+    `world_localisation`: see SimConfig (it matters only for a robot without map localisation)."""
     problem = fetch_can_problem()
     graph = graph or build_graph(problem, Planner())
-    sim = Simulator(real, profile, SimConfig(width=width, height=height, seed=seed))
+    sim = Simulator(real, profile, SimConfig(width=width, height=height, seed=seed,
+                                             world_localisation=world_localisation))
     semantic_map = SemanticMap(annotated)
     localiser = Localiser(class_shapes(annotated), label_count=len(annotated.classes))
     perception = Perception(semantic_map, localiser, sim.camera, segmenter if labels == "model" else None,
