@@ -30,12 +30,13 @@ def run_one(job):
     from semantic_map_navigation.tasks.fetch_can import run_fetch_can
     from semantic_map_navigation.world import load_world
 
-    seed, robot, mode, labels, model = job
+    seed, robot, mode, labels, model, world_localisation = job
     annotated = load_world(ROOT / "worlds" / "room73b2.yaml")
     real = annotated if seed is None else rearrange(annotated, seed, RearrangeOptions())
     segmenter = Segmenter.from_checkpoint(model) if labels == "model" and mode == "semantic" else None
     start = time.perf_counter()
-    result = run_fetch_can(annotated, real, load_profile(robot), mode, segmenter, labels, seed=seed or 0)
+    result = run_fetch_can(annotated, real, load_profile(robot), mode, segmenter, labels, seed=seed or 0,
+                           world_localisation=world_localisation)
     moved = float(np.linalg.norm(real.spot_pose("fridge-front-spot").position[:2]
                                  - annotated.spot_pose("fridge-front-spot").position[:2]))
     last_failure = next((s[0] for s in reversed(result.steps) if s[1] != "succeeded"), "sim-time limit")
@@ -52,7 +53,7 @@ def through_ros(job, port):
     import tempfile
     from semantic_map_navigation.rearrange import RearrangeOptions, rearrange
     from semantic_map_navigation.world import load_world
-    seed, robot, mode, labels, model = job
+    seed, robot, mode, labels, model, world_localisation = job
     with tempfile.TemporaryDirectory() as scratch:
         real = load_world(ROOT / "worlds" / "room73b2.yaml")
         if seed is not None:
@@ -61,7 +62,8 @@ def through_ros(job, port):
         real.save(world_file)
         env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOME=scratch)
         command = [sys.executable, str(ROOT / "scripts" / "fetch_can"), f"real_world:={world_file}", f"robot:={robot}",
-                   f"mode:={mode}", f"labels:={labels}", f"model:={model}", f"seed:={seed or 0}", "real_time_factor:=0"]
+                   f"mode:={mode}", f"labels:={labels}", f"model:={model}", f"seed:={seed or 0}", "real_time_factor:=0",
+                   f"world_localisation:={str(world_localisation).lower()}"]
         start = time.perf_counter()
         run = subprocess.run(command, env=env, capture_output=True, text=True, timeout=1800)
         # the executor's one-line result ("task SUCCEEDED ..." / "task FAILED ...: why")
@@ -95,18 +97,21 @@ def main():
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--through-ros", type=int, default=0, metavar="N",
                         help="also run the first N semantic runs of each robot through fetch_can.launch")
+    parser.add_argument("--no-world-localisation", dest="world_localisation", action="store_false",
+                        help="the humanoid walks on odometry alone (map -> odom from its depth frames is off)")
     args = parser.parse_args()
     if args.through_ros and not ros_package_found():
         parser.error("--through-ros: the package semantic_map_navigation is not on ROS_PACKAGE_PATH "
                      "(run the benchmark under ./with_env.sh)")
     configs = [(mode, "model") for mode in ("semantic", "geometric")] + ([("semantic", "truth")] if args.oracle else [])
     seeds = [None] + list(range(args.first_seed, args.first_seed + args.rearrangements))
-    jobs = [(seed, robot, mode, labels, args.model) for robot in args.robots for mode, labels in configs for seed in seeds]
+    jobs = [(seed, robot, mode, labels, args.model, args.world_localisation) for robot in args.robots for mode, labels in configs for seed in seeds]
     started = time.perf_counter()
     with Pool(args.workers) as pool:
         rows = pool.map(run_one, jobs, chunksize=1)
     print(f"{len(jobs)} runs in {time.perf_counter() - started:.0f} s wall ({args.workers} workers); "
-          f"model {Path(args.model).name}; QVGA; manipulation tolerance 10 cm / 10 deg\n")
+          f"model {Path(args.model).name}; QVGA; manipulation tolerance 10 cm / 10 deg; world localisation "
+          f"{'on' if args.world_localisation else 'off'} (humanoid)\n")
     print(f"{'robot':5} {'mode':9} {'labels':6} | {'original':8} | {'rearranged: success':19} {'sim s (ok)':>10} | "
           f"{'spot error cm, deg: median / p90':33} | where the failed runs ended")
     for robot in args.robots:

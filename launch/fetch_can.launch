@@ -25,6 +25,9 @@
   <arg name="height" default="240"/>
   <arg name="real_time_factor" default="1.0" doc="(sim) sim seconds per wall second; 0: as fast as it can"/>
   <arg name="seed" default="0"/>
+  <arg name="world_localisation" default="true"
+       doc="(sim) a robot without map localisation (the humanoid) corrects map -> odom from its own still depth
+            frames, matched to the room's walls and doors; false: its odometry drift shows in full"/>
   <!-- the robot profile's camera.namespace (the profile's only 'namespace:' line) -->
   <arg name="camera_ns" default="$(eval [line.split(':', 1)[1].split('#')[0].strip() for line in open(arg('robot') if arg('robot').endswith('.yaml') else find('semantic_map_navigation') + '/config/robots/' + arg('robot') + '.yaml') if line.strip().startswith('namespace:')][0])"/>
   <arg name="image" default="$(arg camera_ns)/rgb/image_rect_color"/>
@@ -54,6 +57,7 @@
     <arg name="height" value="$(arg height)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="world_localisation" value="$(arg world_localisation)"/>
   </include>
 
   <group if="$(eval mode == 'semantic')">

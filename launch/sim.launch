@@ -18,6 +18,9 @@
   <arg name="odometry_drift" default="$(arg noise)"/>
   <arg name="localisation_error" default="$(arg noise)"/>
   <arg name="stamp_jitter" default="$(eval 0.004 if noise else 0.0)" doc="s of random offset of the depth stamp"/>
+  <arg name="world_localisation" default="false"
+       doc="a robot without map localisation (the humanoid) corrects map -> odom from its own still depth frames,
+            matched to the room's walls and doors"/>
   <arg name="rviz" default="false" doc="rviz with config/sim.rviz: the room, the robot, TF, the map, the cloud, the image"/>
   <arg name="robot_state_publisher" default="true"
        doc="the robot's URDF (scripts/robot_urdf, from its profile) as robot_description, and robot_state_publisher
@@ -39,6 +42,7 @@
     <param name="odometry_drift" value="$(arg odometry_drift)"/>
     <param name="localisation_error" value="$(arg localisation_error)"/>
     <param name="stamp_jitter" value="$(arg stamp_jitter)"/>
+    <param name="world_localisation" value="$(arg world_localisation)"/>
     <param name="publish_head_tf" value="$(eval not robot_state_publisher)"/>
   </node>
   <group if="$(arg robot_state_publisher)">

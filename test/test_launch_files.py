@@ -58,6 +58,16 @@ def test_noise_false_turns_every_imperfection_off():
     assert noisy["/sim/color_noise"].value == 2.0 and noisy["/sim/stamp_jitter"].value == 0.004
 
 
+def test_the_fetch_can_demo_localises_the_humanoid_from_its_frames_unless_told_otherwise():
+    from roslaunch.config import load_config_default
+    assert load_config_default([(os.path.join(LAUNCH_DIR, "sim.launch"), [])], None).params[
+        "/sim/world_localisation"].value is False
+    fetch_can = os.path.join(LAUNCH_DIR, "fetch_can.launch")
+    assert load_config_default([(fetch_can, ["robot:=hrp2"])], None).params["/sim/world_localisation"].value is True
+    assert load_config_default([(fetch_can, ["robot:=hrp2", "world_localisation:=false"])], None).params[
+        "/sim/world_localisation"].value is False
+
+
 def test_the_localiser_takes_the_segmentation_nodes_labels_unless_told_otherwise():
     from roslaunch.config import load_config_default
     config = load_config_default([(os.path.join(LAUNCH_DIR, "localisation.launch"), [])], None)
