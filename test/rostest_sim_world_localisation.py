@@ -60,8 +60,9 @@ class SimWorldLocalisationTest(unittest.TestCase):
         believed = self.pose2d(frames["map"], frames["base"])
         odometry_only = matrix_to_pose2d(pose2d_to_matrix(*start) @ pose2d_to_matrix(*self.pose2d(frames["odom"],
                                                                                                 frames["base"])))
-        true = rospy.wait_for_message("/sim/ground_truth/base_pose", PoseStamped, rospy.Duration(5.0)).pose
-        truth = np.array([true.position.x, true.position.y, yaw_of(true.orientation)])
+        true = messages.pose_from_msg(rospy.wait_for_message("/sim/ground_truth/base_pose", PoseStamped,
+                                                             rospy.Duration(5.0)).pose)
+        truth = np.array([true.position[0], true.position[1], true.yaw])
 
         def error(pose):
             return float(np.hypot(*(pose[:2] - truth[:2]))), abs(np.degrees(wrap_angle(pose[2] - truth[2])))

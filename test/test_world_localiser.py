@@ -23,10 +23,14 @@ def annotated():
     return load_world(ROOT / "worlds" / "room73b2.yaml")
 
 
+def pose_error(pose, truth):
+    """(m, deg) of a planar pose (x, y, yaw) from the true one."""
+    return float(np.hypot(*(pose[:2] - truth[:2]))), abs(np.degrees(wrap_angle(pose[2] - truth[2])))
+
+
 def believed_error(map_to_odom, base):
     """(m, deg) of the base pose believed through `map_to_odom` from the true `base` (odom = map)."""
-    believed = matrix_to_pose2d(pose2d_to_matrix(*map_to_odom) @ pose2d_to_matrix(*base))
-    return float(np.hypot(*(believed[:2] - base[:2]))), abs(np.degrees(wrap_angle(believed[2] - base[2])))
+    return pose_error(matrix_to_pose2d(pose2d_to_matrix(*map_to_odom) @ pose2d_to_matrix(*base)), np.asarray(base))
 
 
 def localise_once(annotated, real, base, tilt=0.3):
@@ -83,9 +87,7 @@ def test_the_simulated_humanoid_localises_from_its_still_frames(annotated, local
         sim.step(render=False)
     for _ in range(150):  # 3 s standing, a frame every 0.1 s
         sim.step(render=True)
-    believed = sim.believed_pose()
-    distance = float(np.hypot(*(believed[:2] - sim.true_pose[:2])))
-    angle = abs(np.degrees(wrap_angle(believed[2] - sim.true_pose[2])))
+    distance, angle = pose_error(sim.believed_pose(), sim.true_pose)
     assert sim.base.goal.status == "succeeded"
     if localise:
         assert distance < 0.03 and angle < 1.0, (distance, angle)

@@ -10,8 +10,8 @@ belief is off, as a localiser's map -> odom does.  Furniture is left out of the 
 moved, and its points then count as matching nothing, so a view mostly of furniture is refused
 and leaves the correction as it was.
 """
-from ..geometry import Pose, matrix_to_pose2d, pose2d_to_matrix
-from .world_matching import PoseCorrection, WorldMatchOptions, WorldMatcher
+from ..geometry import matrix_to_pose2d, pose2d_to_matrix
+from .world_matching import PoseCorrection, WorldMatchOptions, WorldMatcher, planar_pose
 
 
 def localiser_options():
@@ -48,8 +48,7 @@ class WorldLocaliser:
         """Match one frame: its points in the optical frame (organized or (N, 3)), the base's pose in
         the odom frame (x, y, yaw) when it was taken, the optical frame in the base.  Returns the
         map -> odom known after it (unchanged when the match was poor)."""
-        x, y, yaw = matrix_to_pose2d(self.start @ pose2d_to_matrix(*odom_pose))
-        uncorrected = Pose.from_xyz_yaw(x, y, 0.0, yaw)
+        uncorrected = planar_pose(self.start @ pose2d_to_matrix(*odom_pose))  # the base in the map
         self.correction.update(points_optical, uncorrected.compose(optical_in_base))
         return self.map_to_odom()
 
@@ -57,4 +56,3 @@ class WorldLocaliser:
     def counts(self):
         """Frames corrected, unmatched and refused."""
         return dict(self.correction.counts)
-
