@@ -2,6 +2,7 @@
 input normalisation and the training parameters."""
 import os
 
+import numpy as np
 import torch
 
 from ..atomic_file import replace_atomically
@@ -47,6 +48,7 @@ def load_checkpoint(path, device="cpu", target_names=None, model_name=None, inpu
         raise CheckpointError(f"{path}: not a {FORMAT} checkpoint (nor a torchfcn state dict)")
     state.setdefault("input_kind", "rgb")  # checkpoints from before RGB-D models were colour-only
     check_stored_input_kind(path, state, input_kind)
+    check_logit_offsets(path, state)
     try:
         model = make_model(state["model_name"], len(state["class_names"]), **state["model_kwargs"])
     except (KeyError, TypeError, ValueError) as error:
@@ -56,6 +58,29 @@ def load_checkpoint(path, device="cpu", target_names=None, model_name=None, inpu
         raise CheckpointError(f"{path}: its weights do not fit a '{state['model_name']}' model ({mismatch})")
     model.load_state_dict(state["state_dict"])
     return model.to(device).eval(), state
+
+
+def check_logit_offsets(path, state):
+    """A calibrated checkpoint's logit_offsets (calibration.py) are one finite number per class."""
+    offsets = state.get("logit_offsets")
+    if offsets is None:
+        return
+    try:
+        values = np.asarray(offsets, dtype=float)
+    except (TypeError, ValueError):
+        values = None
+    if values is None or values.shape != (len(state["class_names"]),) or not np.isfinite(values).all():
+        raise CheckpointError(f"{path}: logit_offsets must be {len(state['class_names'])} finite numbers, one per "
+                              f"class, not {offsets!r}")
+    state["logit_offsets"] = [float(v) for v in values]
+
+
+def save_calibrated(path, state, offsets, provenance):
+    """Writes `state` (a checkpoint load_checkpoint read) with its class offsets and where they came from."""
+    if state.get("format") != FORMAT:
+        raise CheckpointError(f"{path}: only {FORMAT} checkpoints carry class offsets, not a {state.get('format')} one")
+    calibrated = dict(state, logit_offsets=[float(v) for v in offsets], calibration=dict(provenance))
+    replace_atomically(path, lambda temporary: torch.save(calibrated, temporary))
 
 
 def check_stored_input_kind(path, state, expected=None):

@@ -16,6 +16,8 @@ class Segmenter:
         stored = state["normalisation"]
         self.mean = tuple(stored["mean_bgr"]) + tuple(stored.get("mean_depth_height", ()))
         self.std = tuple(stored["std_bgr"]) + tuple(stored.get("std_depth_height", ()))
+        # Per-class offsets added to the logits (calibration.py), or None for the network as trained.
+        self.logit_offsets = state.get("logit_offsets")
 
     @property
     def needs_depth(self):
@@ -47,6 +49,9 @@ class Segmenter:
         tensor = torch.from_numpy(normalise(image, self.mean, self.std))[None].to(self.device)
         with torch.no_grad():
             logits = self.model(tensor)
+            if self.logit_offsets is not None:
+                logits = logits + torch.as_tensor(self.logit_offsets, dtype=logits.dtype,
+                                                  device=logits.device).view(1, -1, 1, 1)
             if scale != 1.0:
                 logits = torch.nn.functional.interpolate(logits, size=(height, width), mode="bilinear",
                                                          align_corners=False)
