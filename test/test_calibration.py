@@ -10,8 +10,8 @@ import pytest
 import torch
 
 from semantic_map_navigation.dataset.writer import DatasetWriter
-from semantic_map_navigation.segmentation.calibration import (fit_class_offsets, histogram_of, histograms_over_grid,
-                                                              predictions_with, sampled_log_probabilities)
+from semantic_map_navigation.segmentation.calibration import (fit_class_offsets, histograms_over_grid, predictions_with,
+                                                              sampled_log_probabilities)
 from semantic_map_navigation.segmentation.checkpoint import (CheckpointError, load_checkpoint, save_calibrated,
                                                              save_checkpoint)
 from semantic_map_navigation.segmentation.data import IGNORE, load_frames
@@ -56,7 +56,7 @@ def test_the_histograms_over_the_grid_are_those_of_each_offset_tried_alone():
         for i, value in enumerate(grid):
             trial = offsets.copy()
             trial[c] = value
-            np.testing.assert_array_equal(at_once[i], histogram_of(labels, predictions_with(scores, trial), 3))
+            np.testing.assert_array_equal(at_once[i], confusion_histogram(labels, predictions_with(scores, trial), 3))
 
 
 def test_no_pixels_or_labels_beyond_the_classes_are_refused():

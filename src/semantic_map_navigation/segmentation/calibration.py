@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .data import IGNORE
-from .metrics import class_iu
+from .metrics import class_iu, confusion_histogram
 
 
 @dataclass
@@ -41,18 +41,9 @@ def predictions_with(log_probabilities, offsets):
     return np.argmax(log_probabilities + np.asarray(offsets, np.float32), axis=1)
 
 
-def histogram_of(labels, predictions, class_count):
-    return np.bincount(labels * class_count + predictions, minlength=class_count * class_count).reshape(
-        class_count, class_count)
-
-
 def mean_ius(histograms):
     """Mean IU (over the classes in truth or prediction) of each of (..., classes, classes) histograms."""
-    histograms = np.asarray(histograms, dtype=np.float64)
-    diagonal = np.diagonal(histograms, axis1=-2, axis2=-1)
-    union = histograms.sum(axis=-1) + histograms.sum(axis=-2) - diagonal
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.nanmean(np.where(union > 0, diagonal / union, np.nan), axis=-1)
+    return np.nanmean(class_iu(histograms), axis=-1)
 
 
 def histograms_over_grid(log_probabilities, labels, offsets, c, grid):
@@ -86,7 +77,7 @@ def fit_class_offsets(log_probabilities, labels, search=None):
     if labels.min() < 0 or labels.max() >= count:
         raise ValueError(f"labels beyond the {count} classes")
     offsets = np.zeros(count, np.float32)
-    before = histogram_of(labels, predictions_with(log_probabilities, offsets), count)
+    before = confusion_histogram(labels, predictions_with(log_probabilities, offsets), count)
     best = float(mean_ius(before))
     grid = np.linspace(-search.span, search.span, search.steps, dtype=np.float32)
     for _ in range(search.sweeps):
@@ -100,7 +91,7 @@ def fit_class_offsets(log_probabilities, labels, search=None):
         if not improved:
             break
     offsets = offsets - offsets[0]
-    after = histogram_of(labels, predictions_with(log_probabilities, offsets), count)
+    after = confusion_histogram(labels, predictions_with(log_probabilities, offsets), count)
     return Calibration(offsets, float(mean_ius(before)), float(mean_ius(after)), class_iu(before),
                        class_iu(after), len(labels))
 

@@ -11,11 +11,12 @@ def confusion_histogram(truth, prediction, class_count):
 
 
 def class_iu(histogram):
-    """Each class's intersection over union (NaN for a class in neither truth nor prediction)."""
+    """Each class's intersection over union (NaN for a class in neither truth nor prediction), of a
+    (classes, classes) histogram or of each of a stack of them (..., classes, classes)."""
     histogram = np.asarray(histogram, dtype=np.float64)
-    diagonal = np.diag(histogram)
+    diagonal = np.diagonal(histogram, axis1=-2, axis2=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return diagonal / (histogram.sum(axis=1) + histogram.sum(axis=0) - diagonal)
+        return diagonal / (histogram.sum(axis=-1) + histogram.sum(axis=-2) - diagonal)
 
 
 def label_accuracy_score(histogram):
