@@ -91,6 +91,9 @@ def test_a_calibrated_checkpoint_round_trips_and_its_offsets_change_the_labels(t
     log_probabilities, _ = sampled_log_probabilities(segmenter, frames, stride=1)
     assert (log_probabilities.argmax(1) == 1).all()  # fitted on the network as trained
     assert segmenter.logit_offsets == [0.0, -50.0, 50.0]
+    with pytest.raises(CheckpointError, match="only .* checkpoints carry class offsets, not a torchfcn one"):
+        save_calibrated(str(tmp_path / "torchfcn.pt"), dict(state, format="torchfcn"), [0.0, 0.0, 0.0], {})
+    assert not (tmp_path / "torchfcn.pt").exists()
 
 
 @pytest.mark.parametrize("offsets", [[0.0, 1.0], [0.0, float("nan"), 1.0], ["a", "b", "c"], 3.0])
