@@ -100,17 +100,13 @@ def sampled_log_probabilities(segmenter, frames, stride=2):
     """((N, classes) float32 log-probabilities, (N,) labels) of every `stride`-th pixel in both
     directions of load_frames' (name, network image, labels) frames, from the segmenter's raw
     network (any offsets it carries left out), IGNORE pixels dropped."""
-    kept_offsets, segmenter.logit_offsets = segmenter.logit_offsets, None
     chunks, targets = [], []
-    try:
-        for _, image, labels, *_ in frames:
-            proba = segmenter.network_probabilities(image)[::stride, ::stride]
-            sampled = labels[::stride, ::stride].reshape(-1)
-            keep = sampled != IGNORE
-            chunks.append(np.log(np.maximum(proba.reshape(-1, proba.shape[-1])[keep], 1e-8)))
-            targets.append(sampled[keep].astype(np.int64))
-    finally:
-        segmenter.logit_offsets = kept_offsets
+    for _, image, labels, *_ in frames:
+        proba = segmenter.network_probabilities(image, with_offsets=False)[::stride, ::stride]
+        sampled = labels[::stride, ::stride].reshape(-1)
+        keep = sampled != IGNORE
+        chunks.append(np.log(np.maximum(proba.reshape(-1, proba.shape[-1])[keep], 1e-8)))
+        targets.append(sampled[keep].astype(np.int64))
     if not chunks:
         raise ValueError("no frames to fit class offsets on")
     return np.concatenate(chunks).astype(np.float32), np.concatenate(targets)

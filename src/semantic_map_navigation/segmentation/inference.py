@@ -18,6 +18,8 @@ class Segmenter:
         self.std = tuple(stored["std_bgr"]) + tuple(stored.get("std_depth_height", ()))
         # Per-class offsets added to the logits (calibration.py), or None for the network as trained.
         self.logit_offsets = state.get("logit_offsets")
+        self._offsets = (None if self.logit_offsets is None else
+                         torch.tensor(self.logit_offsets, dtype=torch.float32, device=self.device).view(1, -1, 1, 1))
 
     @property
     def needs_depth(self):
@@ -40,8 +42,9 @@ class Segmenter:
         a smaller copy for speed.  An RGB-D model also takes `depth` and `heights` (inputs.py)."""
         return self.network_probabilities(network_image(bgr, self.input_kind, depth, heights), scale)
 
-    def network_probabilities(self, image, scale=1.0):
-        """probabilities() of a network image already made (inputs.network_image, load_frames)."""
+    def network_probabilities(self, image, scale=1.0, with_offsets=True):
+        """probabilities() of a network image already made (inputs.network_image, load_frames);
+        `with_offsets` False leaves out the checkpoint's class offsets (the network as trained)."""
         height, width = image.shape[:2]
         if scale != 1.0:
             small = (max(1, int(width * scale)), max(1, int(height * scale)))
@@ -49,9 +52,8 @@ class Segmenter:
         tensor = torch.from_numpy(normalise(image, self.mean, self.std))[None].to(self.device)
         with torch.no_grad():
             logits = self.model(tensor)
-            if self.logit_offsets is not None:
-                logits = logits + torch.as_tensor(self.logit_offsets, dtype=logits.dtype,
-                                                  device=logits.device).view(1, -1, 1, 1)
+            if with_offsets and self._offsets is not None:
+                logits = logits + self._offsets
             if scale != 1.0:
                 logits = torch.nn.functional.interpolate(logits, size=(height, width), mode="bilinear",
                                                          align_corners=False)
