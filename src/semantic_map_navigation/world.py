@@ -151,6 +151,11 @@ class World:
         rearrangement moves; what stands on them moves with them)."""
         return [obj for obj in self.objects if obj.movable and obj.parent is None]
 
+    def structure_objects(self):
+        """What rearranging leaves in place: objects that are not movable and stand on their own
+        (walls, doors, floor, ceiling; not the can in the fridge)."""
+        return [obj for obj in self.objects if not obj.movable and obj.parent is None]
+
     def copy(self):
         return copy.deepcopy(self)
 

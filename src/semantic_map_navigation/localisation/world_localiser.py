@@ -26,10 +26,9 @@ def localiser_options():
 
 
 def fixed_structure(world):
-    """A copy of `world` with only what rearranging leaves in place: objects that are not movable
-    and stand on their own (walls, doors, floor, ceiling; not the can in the fridge)."""
+    """A copy of `world` with only what rearranging leaves in place (World.structure_objects)."""
     fixed = world.copy()
-    fixed.objects = [obj for obj in fixed.objects if not obj.movable and obj.parent is None]
+    fixed.objects = fixed.structure_objects()
     return fixed
 
 
