@@ -7,10 +7,9 @@ to run makes colour alone a poor cue, so the network learns shape and context.  
 depend on colour, so the self-labelling is unchanged.
 
 The room's fixed structure (walls, floor, ceiling and doors: what rearranging leaves in place) is
-shifted by one jitter for all of it, so its colours keep their differences.  A door's leaf differs
-from its wall by only a few hundredths.  Painted walls beside a white door, or a jitter drawn for
-each, would teach that the door's colour does not tell it from the wall, and that a plain white
-plane is a door: the door calls on plain walls of models trained so (`paint_structure`)."""
+shifted by one jitter for all of it, so its colours keep their differences: a door's leaf differs
+from its wall by only a few hundredths, and painting the walls, or jittering each part on its own,
+takes that cue away (`paint_structure` does, as the first acquisitions did)."""
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,12 +30,12 @@ def randomised_world(world, rng, options=None):
     """A copy of `world` with its parts' colours randomised as `options` says."""
     options = options or AppearanceOptions()
     out = world.copy()
-    structure = set() if options.paint_structure else {id(obj) for obj in out.structure_objects()}
+    structure = set() if options.paint_structure else {obj.name for obj in out.structure_objects()}
     # drawn only when used, so that paint_structure draws what the shipped model's acquisitions drew
     structure_shift = rng.uniform(-options.jitter, options.jitter, 3) if structure else None
     for obj in out.objects:
         for part in obj.parts:
-            if id(obj) in structure:
+            if obj.name in structure:
                 part.color = np.clip(part.color + structure_shift, 0.0, 1.0)
             elif obj.class_name is None and rng.random() < options.distractor_share:
                 part.color = rng.uniform(0.1, 0.95, 3)
