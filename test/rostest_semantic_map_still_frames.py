@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """rostest: the semantic map node folds in a frame only when TF shows its camera standing still.
 A frame whose camera drives at 0.3 m/s is neither published nor folded in (the fridge it shows
-0.4 m off does not move the estimate); frames from a still camera are."""
+0.4 m off does not move the estimate); frames from a still camera are.  And the fetch actions'
+`refute` reaches the node's map: detections where the estimate was refuted are not taken until
+`forget_refuted`."""
 import sys
 import threading
 import unittest
@@ -16,6 +18,7 @@ from semantic_map_navigation.geometry import Pose
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.ros import messages
 from semantic_map_navigation.ros.recognition_msgs import BoundingBoxArray
+from semantic_map_navigation.ros.ros_robot import SemanticMapClient
 from semantic_map_navigation.world import load_world
 
 FRIDGE = "room73b2-hitachi-fiesta-refrigerator"
@@ -106,6 +109,22 @@ class StillFramesTest(unittest.TestCase):
         # the same offset from a still camera does move it: the check above can fail
         moved = self.wait_for(self.send(STILL, 0.4), 10.0)
         self.assertGreater(abs(self.fridge_x(moved) - before), 0.05)
+
+    def test_a_refuted_estimate_takes_no_detection_there_until_it_is_forgotten(self):
+        client = SemanticMapClient(self.world, timeout=30.0)
+        seen = self.wait_for(self.send(STILL, 0.0), 10.0)
+        self.assertIsNotNone(seen, "no map update for a frame from a still camera")
+        self.assertGreater(client.track(FRIDGE).belief, 0.5)
+        client.refute(FRIDGE)
+        missing = client.track(FRIDGE).belief
+        self.assertLess(missing, 0.35, "refuting did not mark the fridge missing")
+        stamp = self.send(STILL, 0.0)
+        self.assertIsNotNone(self.wait_for(stamp, 10.0), "no map update after refuting")
+        self.assertLessEqual(client.track(FRIDGE).belief, missing, "a detection where it was refuted was taken")
+        self.assertTrue(client.forget_refuted(FRIDGE))
+        self.assertFalse(client.forget_refuted(FRIDGE), "nothing was left to forget")
+        self.assertIsNotNone(self.wait_for(self.send(STILL, 0.0), 10.0))
+        self.assertGreater(client.track(FRIDGE).belief, missing, "the detection was not taken once forgotten")
 
 
 if __name__ == "__main__":

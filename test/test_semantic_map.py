@@ -97,6 +97,35 @@ def test_two_detections_in_one_frame_are_one_sighting_and_relocate_nothing(world
     assert np.linalg.norm(semantic_map.object_pose(FRIDGE).position[:2] - [3.7, -1.25]) < 0.4
 
 
+def test_a_refuted_estimate_is_not_made_again_by_the_far_views_that_made_it(world):
+    """RGB-D model, PR2 tuning layout 3730: a bookshelf labelled fridge from afar relocated the
+    fridge there; from close it was unlabelled and its shape was not there.  Refuted, the fridge is
+    missing, sightings near the bookshelf neither move it back nor start an instance, and the real fridge seen twice relocates it.  Forgotten, the place counts again."""
+    semantic_map = SemanticMap(world)
+    bookshelf = (4.14, 2.68)
+    semantic_map.mark_missing(FRIDGE)
+    for stamp in (1.0, 1.1):
+        semantic_map.observe([seen("refrigerator", *bookshelf, 0.0, stamp=stamp)], stamp=stamp)
+    assert semantic_map.object_pose(FRIDGE).position[:2] == pytest.approx(bookshelf)
+
+    semantic_map.refute(FRIDGE)
+    assert semantic_map.track(FRIDGE).belief < semantic_map.options.relocate_below
+    for stamp in (2.0, 2.1):
+        report = semantic_map.observe([seen("refrigerator", 4.0, 2.5, 0.3, stamp=stamp)], stamp=stamp)
+        assert report.refuted == ["0"] and report.associated == {} and report.created == []
+    assert semantic_map.object_pose(FRIDGE).position[:2] == pytest.approx(bookshelf)
+    assert semantic_map.track(FRIDGE).belief < semantic_map.options.relocate_below
+    real = (2.28, -0.07)
+    for stamp in (3.0, 3.1):
+        semantic_map.observe([seen("refrigerator", *real, -2.4, stamp=stamp)], stamp=stamp)
+    assert semantic_map.object_pose(FRIDGE).position[:2] == pytest.approx(real)
+    assert semantic_map.track(FRIDGE).refuted == [pytest.approx(bookshelf)]
+
+    assert semantic_map.forget_refuted(FRIDGE) and not semantic_map.forget_refuted(FRIDGE)
+    report = semantic_map.observe([seen("refrigerator", *bookshelf, 0.0, stamp=4.0)], stamp=4.0)
+    assert report.refuted == [] and len(report.created) == 1
+
+
 def test_a_door_is_never_relocated_and_a_door_seen_far_from_both_starts_nothing(world):
     """The annotated world does not mark the room's doors movable: a wall labelled door in mid-room,
     seen again and again while the real doors are out of view, moves neither door."""
@@ -452,7 +481,8 @@ def test_an_estimate_turned_90_deg_whose_spots_are_blocked_is_searched_and_appro
 def test_an_approach_whose_labels_miss_the_object_registers_its_shape(world, there):
     """The labels miss the fridge on the approach (the FCN's false negatives): its shape, registered
     independently of them, still brings the robot to its real spot; where no fridge stands, the
-    approach fails as not seen rather than stopping at a spot of nothing."""
+    approach fails as not seen rather than stopping at a spot of nothing, and the estimate is
+    refuted."""
     from semantic_map_navigation.sim.manipulation import ManipulationTolerance
     from semantic_map_navigation.tasks.fetch_actions import FetchActions
     from semantic_map_navigation.tasks.sim_robot import SimRobot
@@ -465,22 +495,52 @@ def test_an_approach_whose_labels_miss_the_object_registers_its_shape(world, the
             return frames
 
     real = world.copy()
-    if not there:
-        real.object(FRIDGE).pose = Pose.from_xyz_yaw(5.72, -1.0, 0.0, np.pi)  # moved away along the wall
     estimate = world.copy()
     estimate.object(FRIDGE).pose = Pose.from_xyz_yaw(5.64, 1.53, 0.0, np.pi + np.radians(4.0))  # 9 cm, 4 deg off
+    if not there:
+        real.object(FRIDGE).pose = Pose.from_xyz_yaw(5.72, -1.0, 0.0, np.pi)  # moved away along the wall
     semantic_map = SemanticMap(estimate)
     sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
     actions = FetchActions(LabelsMissIt(sim), semantic_map)
     ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
     if not there:
         assert not ok and message.startswith("not seen on the approach"), message
+        assert semantic_map.track(FRIDGE).refuted and semantic_map.track(FRIDGE).belief < 0.35
         return
-    assert ok, message
+    assert ok and not semantic_map.track(FRIDGE).refuted, message
     spot = real.spot_pose("fridge-front-spot")
     tolerance = ManipulationTolerance()
     assert np.hypot(*(sim.true_pose[:2] - spot.position[:2])) <= tolerance.xy
     assert abs(np.arctan2(np.sin(sim.true_pose[2] - spot.yaw), np.cos(sim.true_pose[2] - spot.yaw))) <= tolerance.yaw
+
+
+def test_a_bookshelf_labelled_fridge_from_afar_is_refuted_from_close(world):
+    """Regression (RGB-D model, PR2 tuning layout 3713): from afar the labels made a bookshelf the
+    fridge; from close they did not label it, and the search of the fridge's shape fitted the
+    bookshelf's side.  A fit whose top is not at the fridge's height is refused when the labels
+    did not see it: the estimate is refuted, and the robot looks for the fridge elsewhere."""
+    from semantic_map_navigation.coverage import coverage_waypoints
+    from semantic_map_navigation.rearrange import rearrange
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+    from semantic_map_navigation.tasks.sim_robot import SimRobot
+
+    class LabelsMissIt(SimRobot):
+        def perceive(self, frames, context):
+            for _ in range(frames):
+                while self.sim.step(render=True) is None:
+                    pass
+            return frames
+
+    real = rearrange(world, 3713)
+    assert np.hypot(*(real.object_pose("bookshelf").position[:2] - [2.96, 0.52])) < 0.05
+    estimate = world.copy()
+    estimate.object(FRIDGE).pose = Pose.from_xyz_yaw(2.59, 0.56, 0.0, np.radians(50.0))  # the false relocation
+    semantic_map = SemanticMap(estimate)
+    sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
+    actions = FetchActions(LabelsMissIt(sim), semantic_map, look_places=coverage_waypoints(world, step=1.0))
+    ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
+    assert not ok and message == "not seen on the approach", message
+    assert semantic_map.track(FRIDGE).refuted == [pytest.approx((2.59, 0.56))]
 
 
 @pytest.mark.parametrize("search", [False, True])

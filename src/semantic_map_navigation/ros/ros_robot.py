@@ -202,6 +202,12 @@ class SemanticMapClient:
     def mark_missing(self, name):
         self._adjust(name=name, operation="mark_missing")
 
+    def refute(self, name):
+        self._adjust(name=name, operation="refute")
+
+    def forget_refuted(self, name):
+        return self._adjust(name=name, operation="forget_refuted").success
+
     def turn_symmetric(self, name):
         return self._adjust(name=name, operation="turn_symmetric").success
 

@@ -41,6 +41,8 @@ class Track:
     relocations: int = 0
     provisional: bool = False  # a new instance not yet tied to a known object
     facing_decided: bool = False  # turned around after acting on it: views no longer flip its front
+    # (x, y) of estimates a close look refuted: the object's shape was not there (refute)
+    refuted: List[tuple] = field(default_factory=list)
 
     def saw(self, stamp):
         """A detection from the frame taken at `stamp`: a new sighting unless that frame already gave one."""
@@ -63,6 +65,9 @@ class MapOptions:
     min_confidence: float = 0.1  # weaker detections (far, cut by the image border) are dropped
     relocate_confidence: float = 0.25  # a detection must be this sure to move an object or start one
     established_weight: float = 1.5  # from this weight on, a yaw far off the estimate counts little
+    # m around a refuted estimate where detections of the object's class are not taken: what the
+    # labels call a fridge there from afar (a bookshelf) was seen from close not to be one
+    refute_radius: float = 0.5
 
 
 @dataclass
@@ -70,6 +75,7 @@ class UpdateReport:
     associated: Dict[str, str] = field(default_factory=dict)  # observation index -> object name
     relocated: List[str] = field(default_factory=list)
     rejected: List[str] = field(default_factory=list)  # observation indices placed where the object cannot stand
+    refuted: List[str] = field(default_factory=list)  # observation indices where a close look refuted their class
     created: List[str] = field(default_factory=list)
     missed: List[str] = field(default_factory=list)
     # detections the localiser dropped because their size cannot be their class's, by reason
@@ -124,6 +130,9 @@ class SemanticMap:
             if not self._fits(observation):
                 report.rejected.append(str(index))
                 continue
+            if self._refuted_there(observation):
+                report.refuted.append(str(index))
+                continue
             name = self._associate(observation, report)
             if name is not None:
                 report.associated[str(index)] = name
@@ -165,6 +174,13 @@ class SemanticMap:
         margin = self.options.bounds_margin
         return bool(np.all(centre >= self.world.bounds_min) and np.all(centre <= self.world.bounds_max) and
                     np.all(footprint >= self.world.bounds_min - margin) and np.all(footprint <= self.world.bounds_max + margin))
+
+    def _refuted_there(self, observation):
+        """Whether the observation lies where a close look refuted an object of its class."""
+        position = observation.pose.position[:2]
+        return any(np.hypot(position[0] - x, position[1] - y) <= self.options.refute_radius
+                   for obj in self._candidates(observation.class_name)
+                   for x, y in self.tracks.get(obj.name, Track()).refuted)
 
     def _filter(self, name, observation):
         obj, track = self.world.object(name), self.tracks[name]
@@ -234,6 +250,24 @@ class SemanticMap:
         track = self.tracks[name]
         track.belief = min(track.belief, 0.5 * self.options.relocate_below)
         self._merge_provisional()
+
+    def refute(self, name):
+        """A close look where the map has the object did not find its shape there: the estimate
+        was a false detection (a bookshelf labelled fridge from afar).  It is marked missing, and
+        detections of its class near that place are no longer taken, so the far views that made it
+        cannot make it again while the robot looks for the real one."""
+        place = self.world.object_pose(name).position[:2]
+        self.tracks[name].refuted.append((float(place[0]), float(place[1])))
+        self.mark_missing(name)
+
+    def forget_refuted(self, name):
+        """Take detections near the refuted places again (the object was looked for everywhere
+        else and not found: the close look may have been the one that was wrong).  True when there
+        were any."""
+        refuted = self.tracks[name].refuted
+        had = bool(refuted)
+        refuted.clear()
+        return had
 
     def turn_symmetric(self, name):
         """Turn a symmetric object's estimate by 180 deg (the same object to the camera), which moves

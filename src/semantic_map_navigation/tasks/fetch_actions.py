@@ -13,6 +13,8 @@ from ..geometry import wrap_angle
 from ..localisation.box_registration import facing_evidence, register_box, top_at_class_height
 
 LOG = logging.getLogger(__name__)
+# why an approach fails when the close look from the stand-off did not label the object
+NOT_SEEN_ON_APPROACH = "not seen on the approach"
 MODES = ("semantic", "geometric")
 
 
@@ -178,6 +180,10 @@ class FetchActions:
                     self.map.reopen_facing(name)
                     self.seen_from[name] = self.robot.base_pose()
                     return True, f"found after turning {np.degrees(turn * options.look_around_step):.0f} deg"
+        if self.map.forget_refuted(name):
+            # Nowhere else either: the close look that refuted an estimate may have been wrong.
+            LOG.info("look-around %s: not found elsewhere; taking detections where it was refuted again", name)
+            return self.look_around(name, context)
         return False, f"not found from {len(looked_from)} places"
 
     def _go_look_elsewhere(self, looked_from, context):
@@ -218,19 +224,27 @@ class FetchActions:
         ok, why = self._approach(name, spot, context)
         if ok or not self.options.search_shape or context.should_stop():
             return ok, why
-        found = self._search_shape(name, context)
+        unlabelled = why == NOT_SEEN_ON_APPROACH
+        found = self._search_shape(name, context, unlabelled)
         if found is None:
+            if unlabelled:
+                # Unlabelled from close, and its shape nowhere near: far views labelled something
+                # else (a bookshelf) as it.  Look for it elsewhere, not there again.
+                LOG.info("approach %s: %s, and its shape is not there: the estimate is refuted", spot, why)
+                self.map.refute(name)
             return False, why
         LOG.info("approach %s failed (%s); its shape searched: moved %.2f m and %.0f deg", spot, why,
                  found.correction, np.degrees(found.turned))
         again, again_why = self._approach(name, spot, context)
         return (True, again_why) if again else (False, f"{why}; after searching its shape: {again_why}")
 
-    def _search_shape(self, name, context):
+    def _search_shape(self, name, context, unlabelled=False):
         """Search the object's shape on every axis (RegistrationOptions.search_*), first from where
         it was last found (a failed approach may have left the robot anywhere), then from look
         places at a distance that shows it whole, until a view tells its pose; the map takes that
-        fit, and the front features decide its facing afresh.  The Registration, or None."""
+        fit, and the front features decide its facing afresh.  `unlabelled`: the labels did not see it
+        from close, and a fit whose top is not at the class's height is refused (a bookshelf's side
+        fits a fridge's face as well).  The Registration, or None."""
         for view in self._search_views(name):
             if view is not None:
                 ok, why = self.robot.move_to(*view, context)
@@ -239,13 +253,19 @@ class FetchActions:
                     continue
             if context.should_stop():
                 return None
-            self.robot.look_at(self._object_centre(name), context)
+            target = self._object_centre(name)
+            if unlabelled:  # its top in view, for the check
+                target[2] = self.map.world.object(name).box_max[2] - self.options.top_view_below
+            self.robot.look_at(target, context)
             observed = self.robot.observe_points(context)
             if observed is None:
                 return None
             points, camera = observed
             result = register_box(points, self.map.world.object(name), self.map.object_pose(name),
                                   viewpoint=camera, search=True)
+            if result.pose is not None and unlabelled and \
+                    not top_at_class_height(points, self.map.world.object(name), result.pose):
+                result.pose, result.reason = None, "unlabelled, and its top is not at the class's height"
             if result.pose is None:
                 LOG.info("%s: its shape was not found from here (%s)", name, result.reason)
                 continue
@@ -310,7 +330,7 @@ class FetchActions:
                     break
             registered = self.options.register_shape and self._register_shape(name, spot, context, unseen)
             if unseen and not registered:
-                return False, "not seen on the approach"
+                return False, NOT_SEEN_ON_APPROACH
             if registered:
                 ok, why = self._drive_to_spot_precisely(name, spot, context)
                 if ok:
