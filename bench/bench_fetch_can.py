@@ -91,7 +91,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rearrangements", type=int, default=20)
     parser.add_argument("--first-seed", type=int, default=1000)
-    parser.add_argument("--model", default=str(ROOT / "models" / "compact_room73b2.pt"))
+    parser.add_argument("--model", default=str(ROOT / "models" / "compact_rgbd_room73b2.pt"))
     parser.add_argument("--oracle", action="store_true", help="also run with the simulator's true labels")
     parser.add_argument("--robots", nargs="+", default=["pr2", "hrp2"])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)

@@ -6,7 +6,8 @@
   <arg name="world" default="$(find semantic_map_navigation)/worlds/room73b2.yaml" doc="annotated world (the map's start)"/>
   <arg name="real_world" default="$(arg world)" doc="(sim) the world the simulator renders, e.g. a rearranged one"/>
   <arg name="robot" default="pr2" doc="robot profile: pr2, hrp2 or a profile YAML"/>
-  <arg name="model" default="$(find semantic_map_navigation)/models/compact_room73b2.pt"/>
+  <arg name="model" default="$(find semantic_map_navigation)/models/compact_rgbd_room73b2.pt"
+       doc="the FCN (an RGB-D one subscribes to the depth topic below; models/compact_room73b2.pt takes colour only)"/>
   <arg name="mode" default="semantic" doc="semantic | geometric (the baseline: annotated world taken as true)"/>
   <arg name="labels" default="model" doc="model (the FCN) | truth (the simulator's labels, an oracle)"/>
   <arg name="proba_threshold" default="0.0"/>
