@@ -15,6 +15,16 @@ def test_a_rearranged_layout_has_waypoints_on_every_lattice(room, seed):
         assert coverage_waypoints(world, step, 0.35)
 
 
+def test_a_start_in_a_pocket_that_reaches_one_lattice_point_keeps_it(room):
+    """Fresh layout 3810: the humanoid's start reaches few points of the 0.7 m lattice, and the
+    jitter pushed them off the free cells; evaluate_fcn then failed with a traceback (no waypoint)."""
+    from semantic_map_navigation.robot_profile import load_profile
+    world = rearrange(room, 3810)
+    radius = load_profile("hrp2").base_radius
+    for seed in (0, 7):
+        assert coverage_waypoints(world, 0.7, radius, seed=seed)
+
+
 def test_a_start_with_room_for_the_robot_but_not_for_a_waypoint_is_no_valid_layout():
     """A 0.9 m pocket: the robot (radius 0.35) fits at its centre, a waypoint (0.35 + 0.15) does not."""
     pocket = world_from_dict({"format_version": 1, "name": "pocket", "frame_id": "map", "classes": ["background"],

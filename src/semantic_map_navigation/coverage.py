@@ -33,9 +33,12 @@ def coverage_waypoints(world, step=1.0, robot_radius=0.35, margin=MARGIN, seed=0
     if len(points) == 0:
         raise NoWaypoint(f"{world.source}: no reachable waypoint on a {step} m lattice")
     rng = np.random.default_rng(seed)
-    points = points + rng.uniform(-0.1 * step, 0.1 * step, points.shape)
-    cells = grid.cell_of(points)
-    points = points[reachable[cells[:, 0], cells[:, 1]]]
+    jittered = points + rng.uniform(-0.1 * step, 0.1 * step, points.shape)
+    cells = grid.cell_of(jittered)
+    kept = jittered[reachable[cells[:, 0], cells[:, 1]]]
+    # A start in a pocket of moved furniture may reach few lattice points, which the jitter can all
+    # push off the free cells (layout 3810, the humanoid): then the lattice points themselves.
+    points = kept if len(kept) else points
     order, here, left = [], world.robot_start.position[:2], list(range(len(points)))
     while left:
         nearest = min(left, key=lambda i: np.linalg.norm(points[i] - here))
