@@ -180,7 +180,7 @@ class SemanticMap:
         position = observation.pose.position[:2]
         return any(np.hypot(position[0] - x, position[1] - y) <= self.options.refute_radius
                    for obj in self._candidates(observation.class_name)
-                   for x, y in self.tracks.get(obj.name, Track()).refuted)
+                   for x, y in self.tracks[obj.name].refuted)
 
     def _filter(self, name, observation):
         obj, track = self.world.object(name), self.tracks[name]

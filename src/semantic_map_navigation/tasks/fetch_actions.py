@@ -253,19 +253,10 @@ class FetchActions:
                     continue
             if context.should_stop():
                 return None
-            target = self._object_centre(name)
-            if unlabelled:  # its top in view, for the check
-                target[2] = self.map.world.object(name).box_max[2] - self.options.top_view_below
-            self.robot.look_at(target, context)
-            observed = self.robot.observe_points(context)
-            if observed is None:
+            registered = self._look_and_register(name, context, unlabelled, search=True)
+            if registered is None:
                 return None
-            points, camera = observed
-            result = register_box(points, self.map.world.object(name), self.map.object_pose(name),
-                                  viewpoint=camera, search=True)
-            if result.pose is not None and unlabelled and \
-                    not top_at_class_height(points, self.map.world.object(name), result.pose):
-                result.pose, result.reason = None, "unlabelled, and its top is not at the class's height"
+            result, points = registered
             if result.pose is None:
                 LOG.info("%s: its shape was not found from here (%s)", name, result.reason)
                 continue
@@ -387,22 +378,33 @@ class FetchActions:
         around.  `unlabelled`: the labels did not see it here, so nothing but the shape says this is
         the object; a fit whose top is not at the class's height is refused.  Returns
         (Registration or None without a frame, whether it was turned around)."""
-        obj = self.map.world.object(name)
-        target = self._object_centre(name)
-        if unlabelled:  # its top in view, for the check
-            target[2] = obj.box_max[2] - self.options.top_view_below
-        self.robot.look_at(target, context)
-        observed = self.robot.observe_points(context) if not context.should_stop() else None
-        if observed is None:
+        registered = self._look_and_register(name, context, unlabelled)
+        if registered is None:
             return None, False
-        points, camera = observed
-        result = register_box(points, obj, self.map.object_pose(name), viewpoint=camera)
-        if result.pose is not None and unlabelled and not top_at_class_height(points, obj, result.pose):
-            result.pose, result.reason = None, "unlabelled, and its top is not at the class's height"
+        result, points = registered
         if result.pose is None:
             return result, False
         self.map.place_measured(name, result.pose)
         return result, self._decide_facing_from_front(name, points, result.pose)
+
+    def _look_and_register(self, name, context, unlabelled, search=False):
+        """Look at the object (at its top when `unlabelled`, for the check) and register its shape in
+        the next depth frame (register_box, `search` on every axis); a fit whose top is not at the
+        class's height is refused when the labels did not see it.  (Registration, points), or None
+        without a frame."""
+        obj = self.map.world.object(name)
+        target = self._object_centre(name)
+        if unlabelled:
+            target[2] = obj.box_max[2] - self.options.top_view_below
+        self.robot.look_at(target, context)
+        observed = self.robot.observe_points(context) if not context.should_stop() else None
+        if observed is None:
+            return None
+        points, camera = observed
+        result = register_box(points, obj, self.map.object_pose(name), viewpoint=camera, search=search)
+        if result.pose is not None and unlabelled and not top_at_class_height(points, obj, result.pose):
+            result.pose, result.reason = None, "unlabelled, and its top is not at the class's height"
+        return result, points
 
     def _register_shape(self, name, spot, context, unlabelled=False):
         """Register the object's shape to the depth points seen from the stand-off and put the map's
