@@ -160,7 +160,7 @@ def test_a_table_estimated_90_deg_off_from_close_by_is_found_or_refused_never_co
             points, camera = view(world, "pr2", TABLE, np.radians(bearing_deg), distance_off, np.random.default_rng(2))
             result = register_box(points, world.object(TABLE), off(truth, 0.1, 0.1, 85.0), camera)
             if result.pose is None:
-                assert "sees through" in result.reason, result.reason
+                assert "sees through" in result.reason and result.contradicted, result.reason
                 refused += 1
                 continue
             distance, yaw = errors(result, truth, symmetric=True)
@@ -256,11 +256,14 @@ def test_an_object_that_is_not_there_is_a_clear_failure(room):
     in_front = truth.compose(Pose.from_xyz_yaw(1.0, 0.0, 0.0, 0.0))
     result = register_box(points, room.object(FRIDGE), in_front, viewpoint)
     assert result.pose is None and "points near the estimate" in result.reason
-    # Where an object of another shape stands (the table's place), its shape does not fit.
+    assert result.nothing_near and not result.contradicted
+    # Where an object of another shape stands (the table's place), its shape does not fit, and
+    # what stands there contradicts the estimate.
     table = room.object_pose(TABLE)
     points, viewpoint = view(room, "pr2", TABLE, 0.0, 1.6, rng)
     result = register_box(points, room.object(FRIDGE), Pose.from_xyz_yaw(*table.position[:2], 0.0, table.yaw), viewpoint)
     assert result.pose is None and result.reason, result
+    assert result.contradicted and not result.nothing_near, result
     empty = register_box(np.zeros((0, 3)), room.object(FRIDGE), truth)
     assert empty.pose is None and "points near the estimate" in empty.reason
 

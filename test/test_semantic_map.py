@@ -543,6 +543,81 @@ def test_a_bookshelf_labelled_fridge_from_afar_is_refuted_from_close(world):
     assert semantic_map.track(FRIDGE).refuted == [pytest.approx((2.59, 0.56))]
 
 
+@pytest.mark.parametrize("seed, furniture, estimate_xy_yaw", [
+    (3803, "bookshelf", (4.70, 2.60, -151.0)),  # seen through where the fridge would stand
+    (3781, "bookshelf", (5.25, 2.55, -133.0)),  # against the wall: the fridge's face fits its side
+    (3807, "room73b2-hrp2-parts-drawer", (1.00, 2.15, -30.0)),
+])
+def test_furniture_the_labels_take_for_the_fridge_is_refuted_by_its_shape(world, seed, furniture, estimate_xy_yaw):
+    """Regression (the candidate RGB-D model, tuning layouts 3780-3819): the labels took a bookshelf
+    or the drawer for the fridge, from afar and from close alike, and the robot tried the fridge's
+    door there until the task's failures ran out.  The labels confirm the estimate here at every
+    frame; the fridge's shape, which the depth contradicts from its spot or which fits only where
+    its top is not at the fridge's height, refutes it."""
+    from semantic_map_navigation.coverage import coverage_waypoints
+    from semantic_map_navigation.rearrange import rearrange
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+
+    class LabelsTakeItForTheFridge(SimRobot):
+        def perceive(self, frames, context):
+            for _ in range(frames):
+                while (frame := self.sim.step(render=True)) is None:
+                    pass
+                semantic_map.track(FRIDGE).saw(frame.stamp)
+            return frames
+
+    real = rearrange(world, seed)
+    x, y, yaw = estimate_xy_yaw
+    assert np.hypot(*(real.object_pose(furniture).position[:2] - [x, y])) < 0.25
+    estimate = world.copy()
+    estimate.object(FRIDGE).pose = Pose.from_xyz_yaw(x, y, 0.0, np.radians(yaw))  # the false relocation
+    semantic_map = SemanticMap(estimate)
+    sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
+    actions = FetchActions(LabelsTakeItForTheFridge(sim), semantic_map, look_places=coverage_waypoints(world, step=1.0))
+    ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
+    assert not ok, message
+    assert len(semantic_map.track(FRIDGE).refuted) == 1, message
+    assert np.hypot(*(np.array(semantic_map.track(FRIDGE).refuted[0]) - [x, y])) < 0.3
+
+
+@pytest.mark.parametrize("labels", ["truth", "the fridge"])
+def test_the_real_fridge_estimated_turned_is_not_refuted(world, labels):
+    """Regression (tuning layouts 3709 and 3735): the fridge relocated near where it stands but
+    turned 90 deg; from its spot the handle said this was its back, the approach failed, and the
+    search from there saw too little to tell a pose, or could not reach its views.  Views that tell
+    nothing refute nothing: the real fridge's estimate was refuted, and the robot searched the room for it (the task failed in
+    3709 and took 348 s in 3735)."""
+    from semantic_map_navigation.coverage import coverage_waypoints
+    from semantic_map_navigation.localisation.pipeline import Localiser
+    from semantic_map_navigation.rearrange import rearrange
+    from semantic_map_navigation.semantic_map.perception import Perception
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+
+    class LabelsSeeTheFridge(SimRobot):
+        def perceive(self, frames, context):
+            for _ in range(frames):
+                while (frame := self.sim.step(render=True)) is None:
+                    pass
+                semantic_map.track(FRIDGE).saw(frame.stamp)
+            return frames
+
+    real = rearrange(world, 3709)
+    assert np.hypot(*(real.object_pose(FRIDGE).position[:2] - [4.94, 2.21])) < 0.25
+    real.robot_start = Pose.from_xyz_yaw(4.19, 1.44, 0.0, np.radians(45.0))  # where the look-around saw it
+    estimate = world.copy()
+    estimate.object(FRIDGE).pose = Pose.from_xyz_yaw(4.94, 2.21, 0.0, np.radians(16.0))  # as relocated, turned
+    semantic_map = SemanticMap(estimate)
+    sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
+    if labels == "truth":
+        perception = Perception(semantic_map, Localiser(class_shapes(world), label_count=len(world.classes)), sim.camera)
+        robot = SimRobot(sim, perception, labels="truth")
+    else:
+        robot = LabelsSeeTheFridge(sim)
+    actions = FetchActions(robot, semantic_map, look_places=coverage_waypoints(world, step=1.0))
+    ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
+    assert semantic_map.track(FRIDGE).refuted == [], message
+
+
 @pytest.mark.parametrize("search", [False, True])
 def test_a_spot_from_which_nothing_of_the_object_is_in_view_is_no_stance_to_act_from(world, search):
     """Regression (fresh layout 3630): the fridge was estimated turned 90 deg from where it stands,

@@ -70,6 +70,10 @@ class Registration:
     # Failed because too few points lay around the estimate at all: nothing of that size stands
     # there in view (as against points there that no pose of the shape fits).
     nothing_near: bool = False
+    # Failed because points stand around the estimate that no pose of the shape explains, or that
+    # the camera saw through where it would stand: something else is there (a bookshelf the labels
+    # took for the fridge), as against too few points, or a view that fits several poses alike.
+    contradicted: bool = False
 
 
 def shape_boxes(world_object, small_share=0.05, closed_coverage=0.5):
@@ -410,13 +414,15 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
     correction = float(np.linalg.norm(_centre_in_map(pose, centre) - _centre_in_map(estimate, centre)))
     turned = wrap_angle(pose.yaw - estimate.yaw)
     if matched < options.min_points:
-        return Registration(None, rms, matched, correction, turned, f"only {matched} points fit its shape")
+        return Registration(None, rms, matched, correction, turned, f"only {matched} points fit its shape",
+                            contradicted=True)
     if rms > options.max_residual:
-        return Registration(None, rms, matched, correction, turned, f"poor fit (RMS {rms * 100:.1f} cm)")
+        return Registration(None, rms, matched, correction, turned, f"poor fit (RMS {rms * 100:.1f} cm)",
+                            contradicted=True)
     max_correction = options.search_max_correction if search else options.max_correction
     if correction > max_correction:
         return Registration(None, rms, matched, correction, turned,
-                            f"the best fit lies {correction:.2f} m from the estimate: another object")
+                            f"the best fit lies {correction:.2f} m from the estimate: another object", contradicted=True)
     if search:  # the share is of the points around the box where it was found, not of the whole disc
         found = pose.inverse().transform_points(estimate.transform_points(chosen))
         around = int(np.sum(_near_box(found, chosen[:, 2] + estimate.position[2], box_min, box_max, options)))
@@ -424,14 +430,15 @@ def register_box(points, world_object, estimate, viewpoint=None, options=None, s
         around = len(chosen)
     if matched < options.min_matched_share * around:
         return Registration(None, rms, matched, correction, turned,
-                            f"its shape explains only {matched} of {around} points there")
+                            f"its shape explains only {matched} of {around} points there", contradicted=True)
     if see_through > options.max_see_through:
         why = f"the camera sees through where it would stand ({see_through:.0%} of the points there)"
         if search or not search_when_seen_through:
-            return Registration(None, rms, matched, correction, turned, why)
+            return Registration(None, rms, matched, correction, turned, why, contradicted=True)
         found = register_box(points, world_object, estimate, viewpoint, options, search=True)
         if found.pose is None:
-            found.reason = f"{why}; searched: {found.reason}"
+            # a search that found nothing better leaves the seen-through estimate contradicted
+            found.reason, found.contradicted = f"{why}; searched: {found.reason}", True
         return found
     if search:  # polished as a plain registration from where it was found, on the points around it
         polished = register_box(points, world_object, pose, viewpoint, options, search_when_seen_through=False)

@@ -15,6 +15,8 @@ from ..localisation.box_registration import facing_evidence, register_box, top_a
 LOG = logging.getLogger(__name__)
 # why an approach fails when the close look from the stand-off did not label the object
 NOT_SEEN_ON_APPROACH = "not seen on the approach"
+# why an approach fails when, from the spot that no look confirmed, the depth contradicts the shape
+SHAPE_NOT_AT_SPOT = "its shape is not at its spot"
 MODES = ("semantic", "geometric")
 
 
@@ -224,12 +226,16 @@ class FetchActions:
         ok, why = self._approach(name, spot, context)
         if ok or not self.options.search_shape or context.should_stop():
             return ok, why
-        unlabelled = why == NOT_SEEN_ON_APPROACH
-        found = self._search_shape(name, context, unlabelled)
+        # The approach failed, so the labels that put the estimate here are in doubt: the search
+        # takes only a fit whose top is at the class's height (a bookshelf the labels took for the
+        # fridge fits the fridge's face as well: tuning layout 3781).
+        found, contradicted = self._search_shape(name, context, unlabelled=True)
         if found is None:
-            if unlabelled:
-                # Unlabelled from close, and its shape nowhere near: far views labelled something
-                # else (a bookshelf) as it.  Look for it elsewhere, not there again.
+            if why == NOT_SEEN_ON_APPROACH or SHAPE_NOT_AT_SPOT in why or contradicted:
+                # Its shape nowhere near, and what is there is something else: far views labelled
+                # it as the object.  Look for it elsewhere, not there again (look_around takes the
+                # place again if it is nowhere else).  Views that only told nothing (several poses
+                # fit alike, none reached) refute nothing: the object may well be there.
                 LOG.info("approach %s: %s, and its shape is not there: the estimate is refuted", spot, why)
                 self.map.refute(name)
             return False, why
@@ -242,9 +248,11 @@ class FetchActions:
         """Search the object's shape on every axis (RegistrationOptions.search_*), first from where
         it was last found (a failed approach may have left the robot anywhere), then from look
         places at a distance that shows it whole, until a view tells its pose; the map takes that
-        fit, and the front features decide its facing afresh.  `unlabelled`: the labels did not see it
-        from close, and a fit whose top is not at the class's height is refused (a bookshelf's side
-        fits a fridge's face as well).  The Registration, or None."""
+        fit, and the front features decide its facing afresh.  `unlabelled`: the labels are not to be
+        trusted, and a fit whose top is not at the class's height is refused (a bookshelf's side fits
+        a fridge's face as well).  (The Registration or None, whether a view contradicted the shape
+        there: Registration.contradicted.)"""
+        contradicted = False
         for view in self._search_views(name):
             if view is not None:
                 ok, why = self.robot.move_to(*view, context)
@@ -252,21 +260,22 @@ class FetchActions:
                     LOG.info("%s: no view from %s (%s)", name, np.round(view, 2), why)
                     continue
             if context.should_stop():
-                return None
+                return None, contradicted
             registered = self._look_and_register(name, context, unlabelled, search=True)
             if registered is None:
-                return None
+                return None, contradicted
             result, points = registered
             if result.pose is None:
                 LOG.info("%s: its shape was not found from here (%s)", name, result.reason)
+                contradicted = contradicted or result.contradicted
                 continue
             self.map.place_measured(name, result.pose)
             # The approach failed: what was decided of its facing may be what misled it.  The front
             # features decide again where they are in view.
             self.map.reopen_facing(name)
             self._decide_facing_from_front(name, points, result.pose)
-            return result
-        return None
+            return result, contradicted
+        return None, contradicted
 
     def _search_views(self, name):
         """Base poses to search from: where it was last found (None: here, when the robot is
@@ -351,6 +360,10 @@ class FetchActions:
         result, turned_around = self._register_once(name, context)
         if result is not None and result.nothing_near and not confirmed:
             return False, f"nothing of its shape in view from its spot ({result.reason})"
+        if result is not None and result.contradicted and not confirmed:
+            # No look confirmed it, and what stands there is not its shape (tuning layouts 3795,
+            # 3803, 3807: a bookshelf or drawer labelled as the fridge, whose door was then tried).
+            return False, f"{SHAPE_NOT_AT_SPOT} ({result.reason})"
         if result is None or result.pose is None:
             # Said, because manipulating from a stance no look confirmed is where a wrong estimate
             # shows (fresh layout 3630: nothing in view near an estimate 90 deg off).
@@ -403,7 +416,8 @@ class FetchActions:
         points, camera = observed
         result = register_box(points, obj, self.map.object_pose(name), viewpoint=camera, search=search)
         if result.pose is not None and unlabelled and not top_at_class_height(points, obj, result.pose):
-            result.pose, result.reason = None, "unlabelled, and its top is not at the class's height"
+            # the shape fits, and the top (in view: the head looks at it) tells it is something else
+            result.pose, result.reason, result.contradicted = None, "unlabelled, and its top is not at the class's height", True
         return result, points
 
     def _register_shape(self, name, spot, context, unlabelled=False):
