@@ -543,6 +543,22 @@ def test_a_bookshelf_labelled_fridge_from_afar_is_refuted_from_close(world):
     assert semantic_map.track(FRIDGE).refuted == [pytest.approx((2.59, 0.56))]
 
 
+class LabelsAlwaysSeeTheFridge(SimRobot):
+    """A robot whose labels see the fridge where the map has it in every frame (as a model that
+    takes other furniture for it does): the map's estimate never moves, only its sightings count."""
+
+    def __init__(self, sim, semantic_map):
+        super().__init__(sim)
+        self.semantic_map = semantic_map
+
+    def perceive(self, frames, context):
+        for _ in range(frames):
+            while (frame := self.sim.step(render=True)) is None:
+                pass
+            self.semantic_map.track(FRIDGE).saw(frame.stamp)
+        return frames
+
+
 @pytest.mark.parametrize("seed, furniture, estimate_xy_yaw", [
     (3803, "bookshelf", (4.70, 2.60, -151.0)),  # seen through where the fridge would stand
     (3781, "bookshelf", (5.25, 2.55, -133.0)),  # against the wall: the fridge's face fits its side
@@ -558,14 +574,6 @@ def test_furniture_the_labels_take_for_the_fridge_is_refuted_by_its_shape(world,
     from semantic_map_navigation.rearrange import rearrange
     from semantic_map_navigation.tasks.fetch_actions import FetchActions
 
-    class LabelsTakeItForTheFridge(SimRobot):
-        def perceive(self, frames, context):
-            for _ in range(frames):
-                while (frame := self.sim.step(render=True)) is None:
-                    pass
-                semantic_map.track(FRIDGE).saw(frame.stamp)
-            return frames
-
     real = rearrange(world, seed)
     x, y, yaw = estimate_xy_yaw
     assert np.hypot(*(real.object_pose(furniture).position[:2] - [x, y])) < 0.25
@@ -573,7 +581,7 @@ def test_furniture_the_labels_take_for_the_fridge_is_refuted_by_its_shape(world,
     estimate.object(FRIDGE).pose = Pose.from_xyz_yaw(x, y, 0.0, np.radians(yaw))  # the false relocation
     semantic_map = SemanticMap(estimate)
     sim = Simulator(real, load_profile("pr2"), SimConfig(width=320, height=240, seed=3))
-    actions = FetchActions(LabelsTakeItForTheFridge(sim), semantic_map, look_places=coverage_waypoints(world, step=1.0))
+    actions = FetchActions(LabelsAlwaysSeeTheFridge(sim, semantic_map), semantic_map, look_places=coverage_waypoints(world, step=1.0))
     ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
     assert not ok, message
     assert len(semantic_map.track(FRIDGE).refuted) == 1, message
@@ -585,21 +593,13 @@ def test_the_real_fridge_estimated_turned_is_not_refuted(world, labels):
     """Regression (tuning layouts 3709 and 3735): the fridge relocated near where it stands but
     turned 90 deg; from its spot the handle said this was its back, the approach failed, and the
     search from there saw too little to tell a pose, or could not reach its views.  Views that tell
-    nothing refute nothing: the real fridge's estimate was refuted, and the robot searched the room for it (the task failed in
-    3709 and took 348 s in 3735)."""
+    nothing refute nothing: the real fridge's estimate was refuted, and the robot searched the room
+    for it (the task failed in 3709 and took 348 s in 3735)."""
     from semantic_map_navigation.coverage import coverage_waypoints
     from semantic_map_navigation.localisation.pipeline import Localiser
     from semantic_map_navigation.rearrange import rearrange
     from semantic_map_navigation.semantic_map.perception import Perception
     from semantic_map_navigation.tasks.fetch_actions import FetchActions
-
-    class LabelsSeeTheFridge(SimRobot):
-        def perceive(self, frames, context):
-            for _ in range(frames):
-                while (frame := self.sim.step(render=True)) is None:
-                    pass
-                semantic_map.track(FRIDGE).saw(frame.stamp)
-            return frames
 
     real = rearrange(world, 3709)
     assert np.hypot(*(real.object_pose(FRIDGE).position[:2] - [4.94, 2.21])) < 0.25
@@ -612,7 +612,7 @@ def test_the_real_fridge_estimated_turned_is_not_refuted(world, labels):
         perception = Perception(semantic_map, Localiser(class_shapes(world), label_count=len(world.classes)), sim.camera)
         robot = SimRobot(sim, perception, labels="truth")
     else:
-        robot = LabelsSeeTheFridge(sim)
+        robot = LabelsAlwaysSeeTheFridge(sim, semantic_map)
     actions = FetchActions(robot, semantic_map, look_places=coverage_waypoints(world, step=1.0))
     ok, message = actions.approach_to(FRIDGE, "fridge-front-spot", _NeverStop())
     assert semantic_map.track(FRIDGE).refuted == [], message

@@ -229,7 +229,7 @@ class FetchActions:
         # The approach failed, so the labels that put the estimate here are in doubt: the search
         # takes only a fit whose top is at the class's height (a bookshelf the labels took for the
         # fridge fits the fridge's face as well: tuning layout 3781).
-        found, contradicted = self._search_shape(name, context, unlabelled=True)
+        found, contradicted = self._search_shape(name, context)
         if found is None:
             if why == NOT_SEEN_ON_APPROACH or SHAPE_NOT_AT_SPOT in why or contradicted:
                 # Its shape nowhere near, and what is there is something else: far views labelled
@@ -244,14 +244,14 @@ class FetchActions:
         again, again_why = self._approach(name, spot, context)
         return (True, again_why) if again else (False, f"{why}; after searching its shape: {again_why}")
 
-    def _search_shape(self, name, context, unlabelled=False):
+    def _search_shape(self, name, context):
         """Search the object's shape on every axis (RegistrationOptions.search_*), first from where
         it was last found (a failed approach may have left the robot anywhere), then from look
         places at a distance that shows it whole, until a view tells its pose; the map takes that
-        fit, and the front features decide its facing afresh.  `unlabelled`: the labels are not to be
-        trusted, and a fit whose top is not at the class's height is refused (a bookshelf's side fits
-        a fridge's face as well).  (The Registration or None, whether a view contradicted the shape
-        there: Registration.contradicted.)"""
+        fit, and the front features decide its facing afresh.  It follows a failed approach, so the
+        labels are not trusted: a fit whose top is not at the class's height is refused (a
+        bookshelf's side fits a fridge's face as well).  (The Registration or None, whether a view
+        contradicted the shape there: Registration.contradicted.)"""
         contradicted = False
         for view in self._search_views(name):
             if view is not None:
@@ -261,7 +261,7 @@ class FetchActions:
                     continue
             if context.should_stop():
                 return None, contradicted
-            registered = self._look_and_register(name, context, unlabelled, search=True)
+            registered = self._look_and_register(name, context, unlabelled=True, search=True)
             if registered is None:
                 return None, contradicted
             result, points = registered
