@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """rostest: the fetch-can task ends as expected (~expect: succeeded | failed) within ~max_sim_time
-seconds of sim time; on success the real (simulated) world has the can on the table, and the
-semantic map's services answer for the fridge and its spot.  ~expect_in_steps: words that some
-step's outcome message must hold (why it failed)."""
+seconds of sim time; on success the real (simulated) world has the can on the table and the map's
+fridge stands where the real one does; the semantic map's services answer for the fridge and its
+spot.  ~expect_in_steps: words that some step's outcome message must hold (why it failed)."""
 import json
 import sys
 import unittest
@@ -58,6 +58,13 @@ class FetchCanTest(unittest.TestCase):
         self.assertFalse(rospy.ServiceProxy("/semantic_map/get_spot_pose", GetSpotPose)("no-such-spot").found)
         listing = rospy.ServiceProxy("/semantic_map/list_objects", ListObjects)()
         self.assertIn(FRIDGE, listing.names)
+        if rospy.get_param("~expect", "succeeded") == "succeeded":
+            # the map's fridge is where its shape was registered, not where views during the grasp,
+            # with its door open, put it
+            real = next(o for o in self.world["objects"] if o["name"] == FRIDGE)["pose"]["position"]
+            position = fridge.pose.pose.position
+            off = ((position.x - real[0]) ** 2 + (position.y - real[1]) ** 2) ** 0.5
+            self.assertLess(off, 0.25, f"the map's fridge is {off:.2f} m from the real one")
         self.assertEqual(len(listing.names), len(listing.beliefs))
 
 

@@ -126,6 +126,52 @@ def test_a_refuted_estimate_is_not_made_again_by_the_far_views_that_made_it(worl
     assert report.refuted == [] and len(report.created) == 1
 
 
+def test_views_of_an_object_whose_door_is_held_open_neither_move_it_nor_count_against_it(world):
+    """With its door swung out, the fridge's completed box turns around and its origin lands 0.6 m
+    off; through ROS the map took those frames during the grasp and relocated the fridge there."""
+    semantic_map = SemanticMap(world)
+    semantic_map.mark_missing(FRIDGE)  # as low as negative evidence takes it in front of the open door
+    semantic_map.door_opened(FRIDGE)
+    flipped = [seen("refrigerator", 4.85, 1.48, 0.0, stamp=stamp) for stamp in (1.0, 1.1)]
+    for observation in flipped:
+        report = semantic_map.observe([observation], stamp=observation.stamp)
+        assert report.by_open_door == ["0"] and report.created == [] and report.relocated == []
+    belief = semantic_map.track(FRIDGE).belief
+    assert semantic_map.negative_evidence([FRIDGE], set(), 1.2) == []
+    assert semantic_map.track(FRIDGE).belief == belief
+    assert semantic_map.object_pose(FRIDGE).position[:2] == pytest.approx(world.object_pose(FRIDGE).position[:2])
+
+    semantic_map.door_closed(FRIDGE)
+    assert semantic_map.negative_evidence([FRIDGE], set(), 2.0) == [FRIDGE]
+    for stamp in (2.1, 2.2):
+        report = semantic_map.observe([seen("refrigerator", 4.85, 1.48, 0.0, stamp=stamp)], stamp=stamp)
+        assert report.by_open_door == []
+    assert report.relocated == [FRIDGE]
+
+
+def test_the_fridge_stays_put_while_the_task_holds_its_door_open(world):
+    """In process as the ROS map node does it: every frame in front of the open fridge is folded
+    in.  open-door and close-door tell the map; meanwhile no frame lowers the fridge's belief."""
+    from semantic_map_navigation.localisation.pipeline import Localiser
+    from semantic_map_navigation.semantic_map.perception import Perception
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+
+    real = load_world(ROOT / "worlds" / "room73b2_rearranged.yaml")
+    semantic_map = SemanticMap(world)
+    semantic_map.place_measured(FRIDGE, real.object_pose(FRIDGE))  # registered from its spot
+    sim = sim_at_spot(real, "fridge-front-spot")
+    perception = Perception(semantic_map, Localiser(class_shapes(world), label_count=len(world.classes)), sim.camera)
+    robot = SimRobot(sim, perception, labels="truth")
+    actions = FetchActions(robot, semantic_map)
+    robot.look_at(actions._object_centre(FRIDGE), _NeverStop())
+    assert actions.open_door(FRIDGE, "fridge-front-spot", _NeverStop())[0]
+    robot.perceive(20, _NeverStop())
+    assert semantic_map.track(FRIDGE).belief >= semantic_map.options.relocate_below
+    assert actions.close_door(FRIDGE, "fridge-front-spot", _NeverStop())[0]
+    assert not semantic_map.track(FRIDGE).door_open
+    assert np.hypot(*(semantic_map.object_pose(FRIDGE).position[:2] - real.object_pose(FRIDGE).position[:2])) < 0.05
+
+
 def test_a_door_is_never_relocated_and_a_door_seen_far_from_both_starts_nothing(world):
     """The annotated world does not mark the room's doors movable: a wall labelled door in mid-room,
     seen again and again while the real doors are out of view, moves neither door."""

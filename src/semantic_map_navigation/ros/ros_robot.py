@@ -223,6 +223,12 @@ class SemanticMapClient:
     def reopen_facing(self, name):
         self._adjust(name=name, operation="reopen_facing")
 
+    def door_opened(self, name):
+        self._adjust(name=name, operation="door_opened")
+
+    def door_closed(self, name):
+        self._adjust(name=name, operation="door_closed")
+
     def spot_pose_turned(self, spot_name):
         """Where the spot would be with its object's estimate turned by 180 deg about its box centre
         (asked of the map's current estimate; nothing changes)."""

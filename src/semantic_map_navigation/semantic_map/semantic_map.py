@@ -41,6 +41,7 @@ class Track:
     relocations: int = 0
     provisional: bool = False  # a new instance not yet tied to a known object
     facing_decided: bool = False  # turned around after acting on it: views no longer flip its front
+    door_open: bool = False  # the robot opened its door and has not closed it: its views show another shape
     # (x, y) of estimates a close look refuted: the object's shape was not there (refute)
     refuted: List[tuple] = field(default_factory=list)
 
@@ -68,6 +69,9 @@ class MapOptions:
     # m around a refuted estimate where detections of the object's class are not taken: what the
     # labels call a fridge there from afar (a bookshelf) was seen from close not to be one
     refute_radius: float = 0.5
+    # m from the box centre of an object whose door the robot holds open where detections of its
+    # class are not taken: the door swung out turns its completed box around, 0.6 m off
+    open_door_radius: float = 1.5
 
 
 @dataclass
@@ -76,6 +80,7 @@ class UpdateReport:
     relocated: List[str] = field(default_factory=list)
     rejected: List[str] = field(default_factory=list)  # observation indices placed where the object cannot stand
     refuted: List[str] = field(default_factory=list)  # observation indices where a close look refuted their class
+    by_open_door: List[str] = field(default_factory=list)  # observation indices of an object whose door is open
     created: List[str] = field(default_factory=list)
     missed: List[str] = field(default_factory=list)
     # detections the localiser dropped because their size cannot be their class's, by reason
@@ -133,6 +138,9 @@ class SemanticMap:
             if self._refuted_there(observation):
                 report.refuted.append(str(index))
                 continue
+            if self._by_an_open_door(observation):
+                report.by_open_door.append(str(index))
+                continue
             name = self._associate(observation, report)
             if name is not None:
                 report.associated[str(index)] = name
@@ -181,6 +189,15 @@ class SemanticMap:
         return any(np.hypot(position[0] - x, position[1] - y) <= self.options.refute_radius
                    for obj in self._candidates(observation.class_name)
                    for x, y in self.tracks[obj.name].refuted)
+
+    def _box_centre(self, obj, pose):
+        return pose.transform_points(((obj.box_min + obj.box_max) / 2.0)[None])[0, :2]
+
+    def _by_an_open_door(self, observation):
+        """Whether the observation is of an object of its class whose door the robot holds open."""
+        return any(np.linalg.norm(self._box_centre(obj, observation.pose) - self._box_centre(obj, obj.pose))
+                   <= self.options.open_door_radius
+                   for obj in self._candidates(observation.class_name) if self.tracks[obj.name].door_open)
 
     def _filter(self, name, observation):
         obj, track = self.world.object(name), self.tracks[name]
@@ -314,12 +331,22 @@ class SemanticMap:
         """The estimate is a new one (found again elsewhere): what was decided for the old one no longer holds."""
         self.tracks[name].facing_decided = False
 
+    # While the robot holds an object's door open (between open-door and close-door), the camera
+    # sees another shape where the map has it: the ROS map node takes every still frame, those of
+    # the grasp too, and such views took the fridge's belief under relocate_below and carried it
+    # 0.6 m off, turned around.  So they neither move it nor count against it.
+    def door_opened(self, name):
+        self.tracks[name].door_open = True
+
+    def door_closed(self, name):
+        self.tracks[name].door_open = False
+
     def negative_evidence(self, expected_visible, seen, stamp):
         """Lower the belief of objects the frame should have shown (`expected_visible`) but did not
         (`seen`); then merge provisional instances into known objects now found missing."""
         missed = []
         for name in expected_visible:
-            if name in seen or name not in self.tracks or self.tracks[name].provisional:
+            if name in seen or name not in self.tracks or self.tracks[name].provisional or self.tracks[name].door_open:
                 continue
             self.tracks[name].belief *= self.options.miss_factor
             missed.append(name)

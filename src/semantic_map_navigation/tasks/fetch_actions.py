@@ -480,6 +480,7 @@ class FetchActions:
         ok, message = self.robot.manipulate("open-door", None, furniture, spot, context)
         if ok and self.mode == "semantic":
             self.map.decide_facing(furniture)  # its door opened where the map has its front
+            self.map.door_opened(furniture)
         if not ok and self.mode == "semantic":
             # A door that does not open where the map puts the front: first look again (the estimate
             # may just be a little off); the second time, the object was likely seen from behind:
@@ -493,7 +494,10 @@ class FetchActions:
         return ok, message
 
     def close_door(self, furniture, spot, context):
-        return self.robot.manipulate("close-door", None, furniture, spot, context)
+        ok, message = self.robot.manipulate("close-door", None, furniture, spot, context)
+        if ok and self.mode == "semantic":
+            self.map.door_closed(furniture)
+        return ok, message
 
     def grasp_object(self, item, furniture, spot, context):
         return self.robot.manipulate("grasp-object", item, furniture, spot, context)
