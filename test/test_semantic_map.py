@@ -458,6 +458,31 @@ def test_look_around_first_looks_where_the_map_relocated_the_object(world):
     assert semantic_map.spot_pose("table-front-spot").yaw == pytest.approx(spot.yaw, abs=0.3)  # not turned
 
 
+def test_a_relocated_estimate_whose_views_all_stand_in_furniture_is_looked_at_from_around_it(world):
+    """Regression (fetch_can_rearranged.test through ROS): the table relocated 0.2 m and 43 deg off,
+    its spot's views on either side stood in furniture, and both look places in range too (laid out
+    for the annotated world); the robot turned around at four places for 150 s, and the rostest ran
+    out of time.  Views on circles around the estimate are tried next: one is free."""
+    from semantic_map_navigation.coverage import coverage_waypoints
+    from semantic_map_navigation.localisation.pipeline import Localiser
+    from semantic_map_navigation.semantic_map.perception import Perception
+    from semantic_map_navigation.tasks.fetch_actions import FetchActions
+
+    real = load_world(ROOT / "worlds" / "room73b2_rearranged.yaml")
+    semantic_map = SemanticMap(world)
+    semantic_map.place_measured(FRIDGE, real.object_pose(FRIDGE))
+    semantic_map.world.object(TABLE).pose = Pose.from_xyz_yaw(4.25, 2.20, 0.0, np.radians(51.0))  # as relocated
+    sim = sim_at_spot(real, "fridge-front-spot")  # where the robot had closed the fridge
+    perception = Perception(semantic_map, Localiser(class_shapes(world), label_count=len(world.classes)), sim.camera)
+    actions = FetchActions(SimRobot(sim, perception, labels="truth"), semantic_map,
+                           look_places=coverage_waypoints(world, step=1.0))
+    actions.looked_at[TABLE] = world.object_pose(TABLE).position  # where find-object had looked
+    start = sim.time
+    ok, message = actions.look_around(TABLE, _NeverStop())
+    assert ok and message == "seen where the map relocated it", message
+    assert sim.time - start < 60.0
+
+
 def test_trying_the_other_side_of_a_blocked_spot_decides_no_facing(world):
     """Regression: the map used to be turned to try the other side and turned back, which left its
     facing 'decided'; a later detection 160 deg off was then folded by a half turn and moved the

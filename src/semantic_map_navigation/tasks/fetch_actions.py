@@ -26,6 +26,9 @@ class FetchOptions:
     find_distance: float = 3.0  # m: farther than this, find-object first drives closer
     find_standoffs: tuple = (1.2, 0.6)  # m short of the object's spot it tries to look from
     find_nearest: float = 1.3  # m: nearer than this, find-object first steps back
+    view_circles: int = 3  # circles between find_nearest and find_distance to look from, where no look place serves
+    view_angles: int = 12
+    relocated_views: int = 3  # views an estimate of unknown facing is looked at from before look-around turns
     look_around_step: float = np.radians(30.0)  # JSK turned the base 30 deg
     look_around_frames: int = 2
     look_around_places: int = 4  # places (from coverage waypoints) to turn around at
@@ -105,7 +108,8 @@ class FetchActions:
         to be seen well from here; True when the map saw it.  Where it looked is kept, so that
         look-around can tell an estimate that moved since.  `any_side`: the estimate's facing is
         not known (a sighting's completion may have it turned), so when no view along its spot can
-        be reached, the other side's and then look places at a good distance are tried."""
+        be reached, the other side's and then views at a good distance around it are tried; and
+        from up to `relocated_views` of them, as furniture may stand between a view and the object."""
         x, y, _ = self.robot.base_pose()
         centre = self._object_centre(name)
         spots = [spot.name for spot in self.map.world.spots if spot.object_name == name]
@@ -114,11 +118,27 @@ class FetchActions:
             # Too far for the segmentation to be sure, or so near that the object overflows the
             # view: look from partway along its spot instead, as far back as there is room
             # (furniture may stand between the spot and the robot).
+            looked_from = []
             for view in self._find_views(spots[0], centre, any_side):
+                if any(np.hypot(view[0] - px, view[1] - py) < self.options.look_around_spacing for px, py in looked_from):
+                    continue  # the same line of sight as a view that did not see it
                 ok, why = self.robot.move_to(*view, context)
-                if ok or context.should_stop():
+                if context.should_stop():
                     break
-                LOG.info("%s: no view from (%.2f, %.2f) (%s)", name, view[0], view[1], why)
+                if not ok:
+                    LOG.info("%s: no view from (%.2f, %.2f) (%s)", name, view[0], view[1], why)
+                    continue
+                looked_from.append(view[:2])
+                if self._look_at_estimate(name, centre, context):
+                    return True
+                if not any_side or len(looked_from) >= self.options.relocated_views:
+                    return False
+                LOG.info("%s: not seen from (%.2f, %.2f); another view", name, view[0], view[1])
+            if looked_from:
+                return False
+        return self._look_at_estimate(name, centre, context)
+
+    def _look_at_estimate(self, name, centre, context):
         since = self.robot.now()
         self.looked_at[name] = centre
         self.robot.look_at(centre, context)
@@ -131,7 +151,9 @@ class FetchActions:
     def _find_views(self, spot, centre, any_side):
         """Base poses `find_standoffs` short of the spot; with `any_side`, then those of the spot with
         its object turned around, then look places between `find_nearest` and `find_distance` from
-        the object, nearest the robot first, facing it."""
+        the object, then points on circles around it in that range (moved furniture stands on
+        the look places, which were laid out for the annotated world), nearest the robot first,
+        facing it."""
         sides = (self.map.spot_pose(spot), self.map.spot_pose_turned(spot)) if any_side else (self.map.spot_pose(spot),)
         for pose in sides:
             for standoff in self.options.find_standoffs:
@@ -139,10 +161,22 @@ class FetchActions:
         if not any_side:
             return
         here = np.array(self.robot.base_pose()[:2])
-        places = [p for p in self.look_places
+        places = [p[:2] for p in self.look_places
                   if self.options.find_nearest < np.hypot(p[0] - centre[0], p[1] - centre[1]) <= self.options.find_distance]
-        for px, py, _ in sorted(places, key=lambda p: np.hypot(p[0] - here[0], p[1] - here[1])):
+        for px, py in sorted(places, key=lambda p: np.hypot(p[0] - here[0], p[1] - here[1])) + \
+                self._views_around(centre, here):
             yield px, py, float(np.arctan2(centre[1] - py, centre[0] - px))
+
+    def _views_around(self, centre, here):
+        """(x, y) on circles around `centre` between `find_nearest` and `find_distance`, inside
+        the map's bounds, nearest `here` first."""
+        options = self.options
+        radii = np.linspace(options.find_nearest, options.find_distance, options.view_circles + 2)[1:-1]
+        angles = np.arange(options.view_angles) * 2.0 * np.pi / options.view_angles
+        points = (centre[:2] + radii[:, None, None] * np.stack([np.cos(angles), np.sin(angles)], -1)).reshape(-1, 2)
+        world = self.map.world
+        points = points[np.all((points >= world.bounds_min) & (points <= world.bounds_max), axis=1)]
+        return [tuple(p) for p in points[np.argsort(np.linalg.norm(points - here, axis=1), kind="stable")]]
 
     def look_around(self, name, context):
         if self.mode == "geometric":
