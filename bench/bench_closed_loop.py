@@ -120,7 +120,7 @@ def run_robot(job):
         before = fetch(model, layout, robot, seed)
         saved_map = os.path.join(round_dir, "map.yaml")
         before.semantic_map.save(saved_map)
-        options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k,
+        options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k, calibrate=args.calibrate,
                                acquisition=AcquisitionOptions(duration=args.duration, seed=k))
         next_model = os.path.join(round_dir, "next.pt")
         try:
@@ -198,6 +198,7 @@ def main():
     parser.add_argument("--iterations", type=int, default=1000, help="fine-tuning iterations per round")
     parser.add_argument("--lr", type=float, default=5e-4)
     parser.add_argument("--frames", type=int, default=60, help="frames per mean IU")
+    parser.add_argument("--calibrate", action="store_true", help="fit each next model's class offsets on its round's frames")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     parser.add_argument("--resume", action="store_true",
                         help="go on after the rounds OUTPUT/ROBOT/rounds.json records, from their last model")

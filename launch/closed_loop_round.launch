@@ -19,6 +19,7 @@
   <arg name="height" default="240"/>
   <arg name="real_time_factor" default="1.0" doc="(sim)"/>
   <arg name="move_base" default="move_base"/>
+  <arg name="calibrate" default="false" doc="fit the next model's class offsets on the round's frames (calibrate_fcn)"/>
 
   <include file="$(find semantic_map_navigation)/launch/acquisition.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -36,5 +37,6 @@
 
   <node name="closed_loop_round" pkg="semantic_map_navigation" type="closed_loop_round" required="true" output="screen"
         args="--map $(arg map) --frames $(arg work)/frames --after-node /moving_around --robot $(arg robot)
-              --model $(arg model) --old $(arg old) --work $(arg work) --output $(arg output) --iterations $(arg iterations)"/>
+              --model $(arg model) --old $(arg old) --work $(arg work) --output $(arg output) --iterations $(arg iterations)
+              $(eval '--calibrate' if calibrate else '')"/>
 </launch>

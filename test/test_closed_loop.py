@@ -62,6 +62,23 @@ def test_a_round_writes_the_next_model_and_the_next_round_starts_from_it(tmp_pat
     assert moved_by_second < 1e-6, "the second round started from the first round's model"
 
 
+def test_a_round_fits_the_next_models_class_offsets_on_its_own_frames_only_when_asked(tmp_path, root):
+    world = f"{root}/worlds/room73b2.yaml"
+    model = f"{root}/models/compact_room73b2.pt"
+    plain = run_round(world, world, "pr2", model, [], str(tmp_path / "plain"), str(tmp_path / "plain.pt"),
+                      few_frames(20.0, iterations=1))
+    assert plain.calibration is None
+    assert "logit_offsets" not in torch.load(plain.next_model, weights_only=False), "fine-tuning writes no offsets"
+    calibrated = run_round(world, world, "pr2", model, [plain.frames_dir], str(tmp_path / "calibrated"),
+                           str(tmp_path / "calibrated.pt"), few_frames(20.0, iterations=1, calibrate=True))
+    state = torch.load(calibrated.next_model, weights_only=False)
+    assert len(state["logit_offsets"]) == len(state["class_names"]) and state["logit_offsets"][0] == 0.0
+    # fitted on this round's frames alone, not on the old ones the fine-tune also saw
+    assert state["calibration"]["datasets"] == ["frames"]
+    assert state["calibration"]["frames"] == calibrated.acquisition.kept
+    assert calibrated.calibration.mean_iu_after >= calibrated.calibration.mean_iu_before
+
+
 def test_a_failed_write_keeps_the_earlier_next_model(tmp_path, root, monkeypatch):
     world = f"{root}/worlds/room73b2.yaml"
     target = tmp_path / "next.pt"

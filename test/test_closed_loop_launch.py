@@ -1,5 +1,6 @@
 """closed_loop_round.launch in the simulator, through ROS: acquisition labelled from the map, then,
-when moving_around has ended, the fine-tune; the launch ends by itself with the next model written."""
+when moving_around has ended, the fine-tune; the launch ends by itself with the next model written (here with its class offsets fitted on the
+round's frames, calibrate:=true)."""
 import os
 import shutil
 import socket
@@ -24,7 +25,7 @@ def test_the_round_launch_acquires_from_the_map_then_writes_the_next_model(tmp_p
     work = tmp_path / "round"
     command = ["roslaunch", "-p", str(port), "semantic_map_navigation", "closed_loop_round.launch",
                f"map:={ROOT}/worlds/room73b2.yaml", f"layout:={ROOT}/worlds/room73b2_rearranged.yaml",
-               f"work:={work}", "duration:=20", "iterations:=3", "real_time_factor:=0"]
+               f"work:={work}", "duration:=20", "iterations:=3", "real_time_factor:=0", "calibrate:=true"]
     run = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
     output = run.stdout + run.stderr
     assert run.returncode == 0, output[-3000:]
@@ -34,3 +35,5 @@ def test_the_round_launch_acquires_from_the_map_then_writes_the_next_model(tmp_p
     assert frames, "frames were acquired"
     state = torch.load(work / "next.pt", weights_only=False)
     assert state["training"]["fine_tune"].endswith("compact_room73b2.pt")
+    assert "class offsets fitted on the round's frames" in output
+    assert state["calibration"]["frames"] == len(frames), "calibrate:=true fits the offsets on the round's frames"

@@ -18,6 +18,7 @@ from .dataset.map_refinement import dataset_points, refine_map
 from .dataset.sim_acquisition import AcquisitionOptions, acquire_in_sim
 from .dataset.writer import DatasetError, DatasetWriter, read_dataset, world_digest
 from .robot_profile import load_profile
+from .segmentation.calibration import calibrate_checkpoint
 from .segmentation.checkpoint import load_checkpoint
 from .segmentation.data import load_frames, split
 from .segmentation.train import Trainer, TrainOptions
@@ -47,6 +48,9 @@ class RoundOptions:
     # Acquisitions whose frames first put the map's furniture where they show it (refined_map),
     # before the one whose frames are kept; 0 labels from the saved map as it is.
     refine_passes: int = 1
+    # Fit the next model's class offsets on the round's own frames (calibration.calibrate_checkpoint,
+    # what calibrate_fcn does): fine-tuning writes a network without offsets.
+    calibrate: bool = False
 
 
 @dataclass
@@ -59,6 +63,7 @@ class RoundReport:
     next_model: str
     labelled_from: str = ""  # the map the frames were labelled from (the saved one, or refined from it)
     refinement: list = field(default_factory=list)  # map_refinement.ObjectRefinement per object, last pass
+    calibration: object = None  # calibration.Calibration on the round's frames, when options.calibrate
 
 
 def acquire_from_map(saved_map, layout, robot, frames_dir, options=None):
@@ -142,4 +147,7 @@ def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_mode
         raise DatasetError(f"{frames_dir}: no such dataset directory")
     train, val, best = fine_tune(model, list(old_datasets) + [frames_dir], os.path.join(work_dir, "training"),
                                  next_model, options)
-    return RoundReport(frames_dir, acquisition, train, val, best, next_model, labelled_from, refinement)
+    calibration = None
+    if options.calibrate:
+        calibration, _, _ = calibrate_checkpoint(next_model, [frames_dir], next_model)
+    return RoundReport(frames_dir, acquisition, train, val, best, next_model, labelled_from, refinement, calibration)

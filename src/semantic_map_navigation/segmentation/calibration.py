@@ -11,11 +11,14 @@ simulator's), by coordinate ascent over a grid.  Only differences between offset
 prediction, so the background's offset is subtracted from all at the end (it is searched too: a
 model that calls everything one class is undone faster by raising the background than by lowering
 that class past the others)."""
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
-from .data import IGNORE
+from .checkpoint import save_calibrated
+from .data import IGNORE, load_frames
+from .inference import Segmenter
 from .metrics import class_iu, confusion_histogram
 
 
@@ -110,3 +113,20 @@ def sampled_log_probabilities(segmenter, frames, stride=2):
     if not chunks:
         raise ValueError("no frames to fit class offsets on")
     return np.concatenate(chunks).astype(np.float32), np.concatenate(targets)
+
+
+def calibrate_checkpoint(checkpoint, datasets, output, stride=2, search=None, progress=lambda frames: frames):
+    """Fits `checkpoint`'s class offsets on the self-labelled `datasets` (any offsets it carries are
+    replaced) and writes it with them to `output`, atomically (output may be checkpoint itself).
+    Returns (Calibration, frame count, class names).  `progress` wraps the frames (tqdm)."""
+    search = search or OffsetSearch()
+    segmenter = Segmenter.from_checkpoint(checkpoint)
+    frames, _ = load_frames(datasets, segmenter.class_names, input_kind=segmenter.input_kind)
+    log_probabilities, labels = sampled_log_probabilities(segmenter, progress(frames), stride)
+    calibration = fit_class_offsets(log_probabilities, labels, search)
+    provenance = {"datasets": [os.path.basename(os.path.normpath(d)) for d in datasets],
+                  "frames": len(frames), "pixels": calibration.pixels, "stride": stride,
+                  "span": search.span, "steps": search.steps, "sweeps": search.sweeps,
+                  "mean_iu_before": calibration.mean_iu_before, "mean_iu_after": calibration.mean_iu_after}
+    save_calibrated(output, segmenter.state, calibration.offsets, provenance)
+    return calibration, len(frames), segmenter.class_names
