@@ -38,5 +38,5 @@
   <node name="closed_loop_round" pkg="semantic_map_navigation" type="closed_loop_round" required="true" output="screen"
         args="--map $(arg map) --frames $(arg work)/frames --after-node /moving_around --robot $(arg robot)
               --model $(arg model) --old $(arg old) --work $(arg work) --output $(arg output) --iterations $(arg iterations)
-              $(eval '--calibrate' if calibrate else '')"/>
+              --calibrate $(arg calibrate)"/>
 </launch>
