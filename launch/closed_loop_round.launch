@@ -20,6 +20,7 @@
   <arg name="real_time_factor" default="1.0" doc="(sim)"/>
   <arg name="move_base" default="move_base"/>
   <arg name="calibrate" default="false" doc="fit the next model's class offsets on the round's frames (calibrate_fcn)"/>
+  <arg name="min_label_recall" default="0.0" doc="ignore a class's labels for the round when the current model calls fewer than this share of them by it"/>
 
   <include file="$(find semantic_map_navigation)/launch/acquisition.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -38,5 +39,5 @@
   <node name="closed_loop_round" pkg="semantic_map_navigation" type="closed_loop_round" required="true" output="screen"
         args="--map $(arg map) --frames $(arg work)/frames --after-node /moving_around --robot $(arg robot)
               --model $(arg model) --old $(arg old) --work $(arg work) --output $(arg output) --iterations $(arg iterations)
-              --calibrate $(arg calibrate)"/>
+              --calibrate $(arg calibrate) --min-label-recall $(arg min_label_recall)"/>
 </launch>

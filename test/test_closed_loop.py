@@ -79,6 +79,29 @@ def test_a_round_fits_the_next_models_class_offsets_on_its_own_frames_only_when_
     assert calibrated.calibration.mean_iu_after >= calibrated.calibration.mean_iu_before
 
 
+def test_a_round_ignores_the_labels_of_an_object_the_map_has_where_the_model_sees_none(tmp_path, room, root):
+    layout = f"{root}/worlds/room73b2.yaml"
+    model = f"{root}/models/compact_rgbd_room73b2.pt"
+    moved = room.copy()  # the map's fridge 1.6 m from where it stands, as a task that never looked leaves it
+    fridge = moved.object(FRIDGE)
+    fridge.pose = Pose.from_xyz_yaw(fridge.pose.position[0], fridge.pose.position[1] - 1.6, 0.0, fridge.pose.yaw)
+    wrong_map = str(tmp_path / "map_fridge_moved.yaml")
+    moved.save(wrong_map)
+    fridge_id = room.class_id("refrigerator")
+    for name, saved_map in (("right", layout), ("wrong", wrong_map)):
+        acquire_from_map(saved_map, layout, "pr2", str(tmp_path / name), few_frames())
+
+    def round_on(name, min_label_recall):  # frames at their own size: the model sees little in small copies
+        options = RoundOptions(iterations=1, interval=1, batch_size=2, min_label_recall=min_label_recall)
+        return run_round(layout, layout, "pr2", model, [], str(tmp_path / f"round_{name}_{min_label_recall}"),
+                         str(tmp_path / f"{name}.pt"), options, frames_dir=str(tmp_path / name))
+    right, wrong = round_on("right", 0.1).vetting, round_on("wrong", 0.1).vetting
+    assert right.recall[fridge_id] > 0.3 and "refrigerator" not in right.ignored
+    assert wrong.recall[fridge_id] < 0.1, "the model sees no fridge where the wrong map labels one"
+    assert "refrigerator" in wrong.ignored
+    assert round_on("wrong", 0.0).vetting is None, "without a share the round trains on the labels as made"
+
+
 def test_a_failed_write_keeps_the_earlier_next_model(tmp_path, root, monkeypatch):
     world = f"{root}/worlds/room73b2.yaml"
     target = tmp_path / "next.pt"

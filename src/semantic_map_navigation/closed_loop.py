@@ -21,6 +21,8 @@ from .robot_profile import load_profile
 from .segmentation.calibration import calibrate_checkpoint
 from .segmentation.checkpoint import load_checkpoint
 from .segmentation.data import load_frames, split
+from .segmentation.inference import Segmenter
+from .segmentation.label_vetting import doubted_classes, label_recall, without_classes
 from .segmentation.train import Trainer, TrainOptions
 from .sim.simulator import SimConfig
 from .world import load_world
@@ -51,6 +53,10 @@ class RoundOptions:
     # Fit the next model's class offsets on the round's own frames (calibration.calibrate_checkpoint,
     # what calibrate_fcn does): fine-tuning writes a network without offsets.
     calibrate: bool = False
+    # Above 0: a class of whose map-labelled pixels in the round's frames the current model calls
+    # fewer than this share by their class is doubted (segmentation/label_vetting), and its labels
+    # and the pixels the model gives it are ignored for the round.  0 trains on the labels as made.
+    min_label_recall: float = 0.0
 
 
 @dataclass
@@ -64,6 +70,13 @@ class RoundReport:
     labelled_from: str = ""  # the map the frames were labelled from (the saved one, or refined from it)
     refinement: list = field(default_factory=list)  # map_refinement.ObjectRefinement per object, last pass
     calibration: object = None  # calibration.Calibration on the round's frames, when options.calibrate
+    vetting: object = None  # LabelVetting of the round's frames, when options.min_label_recall > 0
+
+
+@dataclass
+class LabelVetting:
+    recall: list  # per class, the share of its map-labelled pixels the current model calls by it
+    ignored: list  # the names of the doubted classes, whose labels the round ignored
 
 
 def acquire_from_map(saved_map, layout, robot, frames_dir, options=None):
@@ -99,10 +112,24 @@ def refined_map(saved_map, layout, robot, work_dir, options=None):
     return current, report
 
 
+def vet_labels(model, frames, new, class_names, min_recall):
+    """(frames, LabelVetting): the frames named in `new` (this round's) with the labels of doubted
+    classes ignored (segmentation/label_vetting), judged by checkpoint `model`'s predictions."""
+    segmenter = Segmenter.from_checkpoint(model)
+    predicted = {name: segmenter.predict_network_image(image) for name, image, _ in frames if name in new}
+    recall = label_recall(((labels, predicted[name]) for name, _, labels in frames if name in new), len(class_names))
+    doubted = doubted_classes(recall, min_recall)
+    if doubted:
+        frames = [(name, image, without_classes(labels, predicted[name], doubted) if name in new else labels)
+                  for name, image, labels in frames]
+    return frames, LabelVetting([float(share) for share in recall], [class_names[c] for c in doubted])
+
+
 def fine_tune(model, datasets, training_dir, next_model, options=None):
     """Fine-tune checkpoint `model` on `datasets` (the last one this round's) in `training_dir`; the
     best checkpoint by validation mean IU is copied to `next_model` atomically.  Returns (train,
-    val, best): the frame counts and the best validation mean IU."""
+    val, best, vetting): the frame counts, the best validation mean IU and the LabelVetting of the
+    round's frames (None unless options.min_label_recall > 0)."""
     options = options or RoundOptions()
     _, state = load_checkpoint(model)
     kind = state["input_kind"]
@@ -111,6 +138,9 @@ def fine_tune(model, datasets, training_dir, next_model, options=None):
     new = {frame[0] for frame in frames[len(frames) - len(new_names):]}
     if list(class_names) != list(state["class_names"]):
         raise RoundError(f"{model}: trained for classes {state['class_names']}, the frames have {list(class_names)}")
+    vetting = None
+    if options.min_label_recall > 0:
+        frames, vetting = vet_labels(model, frames, new, class_names, options.min_label_recall)
     train_frames, val_frames = split(frames, options.validation_share, options.seed)
     if not train_frames or not val_frames:
         raise RoundError(f"{len(frames)} frame(s) are too few to fine-tune on (training and validation need one each)")
@@ -128,7 +158,7 @@ def fine_tune(model, datasets, training_dir, next_model, options=None):
     if not os.path.exists(best_path):
         raise RoundError(f"{training_dir}: the fine-tune wrote no best.pt")
     replace_atomically(next_model, lambda temporary: shutil.copyfile(best_path, temporary), suffix=".pt")
-    return len(train_frames), len(val_frames), best
+    return len(train_frames), len(val_frames), best, vetting
 
 
 def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_model, options=None, frames_dir=None):
@@ -145,9 +175,10 @@ def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_mode
         acquisition = acquire_from_map(labelled_from, layout, robot, frames_dir, options)
     elif not os.path.isdir(frames_dir):
         raise DatasetError(f"{frames_dir}: no such dataset directory")
-    train, val, best = fine_tune(model, list(old_datasets) + [frames_dir], os.path.join(work_dir, "training"),
+    train, val, best, vetting = fine_tune(model, list(old_datasets) + [frames_dir], os.path.join(work_dir, "training"),
                                  next_model, options)
     calibration = None
     if options.calibrate:
         calibration, _, _ = calibrate_checkpoint(next_model, [frames_dir], next_model)
-    return RoundReport(frames_dir, acquisition, train, val, best, next_model, labelled_from, refinement, calibration)
+    return RoundReport(frames_dir, acquisition, train, val, best, next_model, labelled_from, refinement, calibration,
+                       vetting)

@@ -1,0 +1,43 @@
+"""Map labels that the current model does not see.
+
+A closed-loop round labels its frames from the map saved at the end of a task.  An object the task
+never looked for keeps its old place in that map, and its labels then mark whatever stands there now
+(models/README.md: the drawer 3.5-5.7 m off, its labels at IoU 0.00).  The model before the round
+was trained on other layouts and calls hardly any of those pixels by the object's class, while it
+finds most of a class whose map is right.  Such a class is doubted: for the round, its labels and
+the pixels the model gives it are ignored, so the round teaches the model neither the map's
+mistake nor that the real object is background."""
+import numpy as np
+
+from ..dataset.labeller import IGNORE
+
+
+def label_recall(pairs, class_count):
+    """Per class, over (labels, predicted) pairs of same-size label images: the share of the pixels
+    labelled with the class that the model calls by it (NaN where no pixel is labelled with it)."""
+    labelled = np.zeros(class_count, dtype=np.int64)
+    found = np.zeros(class_count, dtype=np.int64)
+    for labels, predicted in pairs:
+        if labels.shape != predicted.shape:
+            raise ValueError(f"labels {labels.shape} and prediction {predicted.shape} differ in size")
+        valid = labels < class_count  # IGNORE and any value beyond the classes count for nothing
+        labelled += np.bincount(labels[valid].astype(np.int64), minlength=class_count)
+        agreed = valid & (labels == predicted)
+        found += np.bincount(labels[agreed].astype(np.int64), minlength=class_count)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(labelled > 0, found / np.maximum(labelled, 1), np.nan)
+
+
+def doubted_classes(recall, min_recall, background=0):
+    """Classes other than the background that are labelled somewhere and of whose labelled pixels
+    the model calls under `min_recall` by their class."""
+    return [c for c, share in enumerate(recall)
+            if c != background and not np.isnan(share) and share < min_recall]
+
+
+def without_classes(labels, predicted, classes):
+    """A copy of `labels` with IGNORE wherever the label or the prediction is one of `classes`."""
+    kept = labels.copy()
+    if classes:
+        kept[np.isin(labels, classes) | np.isin(predicted, classes)] = IGNORE
+    return kept

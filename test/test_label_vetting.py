@@ -1,0 +1,36 @@
+"""Label vetting: a class whose map labels the current model does not see is doubted, and its
+labels and the model's calls of it are ignored."""
+import numpy as np
+import pytest
+
+from semantic_map_navigation.dataset.labeller import IGNORE
+from semantic_map_navigation.segmentation.label_vetting import doubted_classes, label_recall, without_classes
+
+
+def test_recall_is_the_share_of_each_classs_labelled_pixels_the_model_calls_by_it():
+    labels = np.array([[0, 0, 1, 1], [2, 2, 2, 2], [IGNORE, IGNORE, 0, 0]], dtype=np.uint8)
+    predicted = np.array([[0, 1, 1, 0], [2, 0, 0, 0], [2, 2, 0, 0]], dtype=np.int32)
+    recall = label_recall([(labels, predicted), (labels, predicted)], 4)
+    assert recall[0] == pytest.approx(3 / 4)  # the ignored pixels count for nothing
+    assert recall[1] == pytest.approx(1 / 2)
+    assert recall[2] == pytest.approx(1 / 4)
+    assert np.isnan(recall[3]), "a class nobody labelled has no recall"
+
+
+def test_only_labelled_object_classes_under_the_share_are_doubted():
+    assert doubted_classes(np.array([0.01, 0.9, 0.05, np.nan, 0.1]), 0.1) == [2]
+    assert doubted_classes(np.array([0.01, 0.9, 0.05]), 0.0) == [], "a share of 0 doubts nothing"
+
+
+def test_a_doubted_class_is_ignored_where_labelled_and_where_the_model_calls_it():
+    labels = np.array([[0, 1, 1], [2, 2, 0]], dtype=np.uint8)
+    predicted = np.array([[1, 0, 1], [2, 0, 0]], dtype=np.int32)
+    kept = without_classes(labels, predicted, [1])
+    assert kept.tolist() == [[IGNORE, IGNORE, IGNORE], [2, 2, 0]]
+    assert labels.tolist() == [[0, 1, 1], [2, 2, 0]], "the labels given are left as they were"
+    assert without_classes(labels, predicted, []).tolist() == labels.tolist()
+
+
+def test_labels_and_prediction_of_other_sizes_are_refused():
+    with pytest.raises(ValueError, match="differ in size"):
+        label_recall([(np.zeros((2, 3), np.uint8), np.zeros((3, 2), np.int32))], 2)
