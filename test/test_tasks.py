@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+import semantic_map_navigation.tasks.executor as executor_module
 from semantic_map_navigation.tasks.executor import Hooks, TaskExecutor
 from semantic_map_navigation.tasks.graph import TransitionGraph, build_graph
 from semantic_map_navigation.tasks.pddl_model import PddlError
@@ -200,6 +201,16 @@ def test_an_action_that_raises_takes_the_failure_transition(graph):
 
 
 def test_an_action_that_hangs_times_out(graph):
+    script = Script({"find-object": ["hang"]})
+    outcome = TaskExecutor(graph, script.table(ACTIONS), timeouts={"find-object": 0.2}).run()
+    assert outcome.steps[0].outcome == "timed-out" and outcome.status == "succeeded"
+
+
+def test_an_action_that_gives_up_at_its_deadline_times_out_too(graph, monkeypatch):
+    # The action's deadline comes well before the executor stops waiting for it, so the action
+    # returns its failure first: the race that a deadline and a join of the same length leave open.
+    original = executor_module.ActionContext
+    monkeypatch.setattr(executor_module, "ActionContext", lambda timeout, event: original(timeout - 0.15, event))
     script = Script({"find-object": ["hang"]})
     outcome = TaskExecutor(graph, script.table(ACTIONS), timeouts={"find-object": 0.2}).run()
     assert outcome.steps[0].outcome == "timed-out" and outcome.status == "succeeded"

@@ -107,6 +107,11 @@ class TaskExecutor:
             return Step(node.index, node.action, "error", box["error"], seconds)
         result = box.get("result")
         ok, message = (result if isinstance(result, tuple) else (result, ""))
+        if ok is not True and time.monotonic() > context.deadline:
+            # it gave up because its context's deadline passed (should_stop), just before join's
+            # timeout ran out: that is a timeout too, whichever thread got there first
+            said = f": it said {message}" if message else ""
+            return Step(node.index, node.action, "timed-out", f"no result within {timeout:.0f} s{said}", seconds)
         return Step(node.index, node.action, "succeeded" if ok is True else "failed", str(message), seconds)
 
     def run(self):
