@@ -10,22 +10,19 @@ mistake nor that the real object is background."""
 import numpy as np
 
 from ..dataset.labeller import IGNORE
+from ..dataset.quality import confusion, scores
 
 
 def label_recall(pairs, class_count):
     """Per class, over (labels, predicted) pairs of same-size label images: the share of the pixels
     labelled with the class that the model calls by it (NaN where no pixel is labelled with it)."""
-    labelled = np.zeros(class_count, dtype=np.int64)
-    found = np.zeros(class_count, dtype=np.int64)
+    histogram = np.zeros((class_count, class_count), dtype=np.int64)
     for labels, predicted in pairs:
         if labels.shape != predicted.shape:
             raise ValueError(f"labels {labels.shape} and prediction {predicted.shape} differ in size")
-        valid = labels < class_count  # IGNORE and any value beyond the classes count for nothing
-        labelled += np.bincount(labels[valid].astype(np.int64), minlength=class_count)
-        agreed = valid & (labels == predicted)
-        found += np.bincount(labels[agreed].astype(np.int64), minlength=class_count)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(labelled > 0, found / np.maximum(labelled, 1), np.nan)
+        # the labels take the truth's place: IGNORE and values beyond the classes count for nothing
+        histogram += confusion(predicted, labels, class_count)
+    return scores(histogram)[2]
 
 
 def doubted_classes(recall, min_recall, background=0):
