@@ -121,7 +121,8 @@ def run_robot(job):
         saved_map = os.path.join(round_dir, "map.yaml")
         before.semantic_map.save(saved_map)
         options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k, calibrate=args.calibrate,
-                               min_label_recall=args.min_label_recall,
+                               min_label_recall=(RoundOptions.min_label_recall if args.min_label_recall is None
+                                                 else args.min_label_recall),
                                acquisition=AcquisitionOptions(duration=args.duration, seed=k))
         next_model = os.path.join(round_dir, "next.pt")
         try:
@@ -140,7 +141,8 @@ def run_robot(job):
                          map_refinement=[line.line() for line in report.refinement],
                          kept=report.acquisition.kept, map_label_iou=map_quality[0], world_label_iou=world_quality[0],
                          map_bad=map_quality[1], world_bad=world_quality[1], wall=time.perf_counter() - started,
-                         ignored=report.vetting.ignored if report.vetting else [], **iu))
+                         ignored=report.vetting.ignored if report.vetting else [],
+                         label_recall=report.vetting.recall if report.vetting else [], **iu))
         print(f"  {robot} round {k + 1} (layout {seed}): mean IU {iu['own_before']:.3f} -> {iu['own_after']:.3f}, "
               f"next layout {iu['next_before']:.3f} -> {iu['next_after']:.3f}; fetch-can "
               f"{'ok' if before.succeeded else 'failed'} -> {'ok' if after.succeeded else 'failed'}; "
@@ -148,7 +150,9 @@ def run_robot(job):
         for line in rows[-1]["map_refinement"]:
             print(f"    map: {line}", flush=True)
         if report.vetting is not None:
-            print(f"    labels ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
+            recall = ", ".join("-" if np.isnan(share) else f"{share:.2f}" for share in report.vetting.recall)
+            print(f"    label vetting: the model before calls {recall} of each class's map labels by it; "
+                  f"ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
         with open(record, "w") as stream:  # a bench's scratch record, rewritten each round
@@ -203,8 +207,9 @@ def main():
     parser.add_argument("--lr", type=float, default=5e-4)
     parser.add_argument("--frames", type=int, default=60, help="frames per mean IU")
     parser.add_argument("--calibrate", action="store_true", help="fit each next model's class offsets on its round's frames")
-    parser.add_argument("--min-label-recall", type=float, default=0.0,
-                        help="ignore a class's labels for a round when the current model calls fewer than this share of them by it")
+    parser.add_argument("--min-label-recall", type=float,
+                        help="ignore a class's labels for a round when the current model calls fewer than this share of "
+                             "them by it (0: off; default: RoundOptions's, what closed_loop_round uses)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     parser.add_argument("--resume", action="store_true",
                         help="go on after the rounds OUTPUT/ROBOT/rounds.json records, from their last model")

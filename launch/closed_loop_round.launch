@@ -20,7 +20,7 @@
   <arg name="real_time_factor" default="1.0" doc="(sim)"/>
   <arg name="move_base" default="move_base"/>
   <arg name="calibrate" default="false" doc="fit the next model's class offsets on the round's frames (calibrate_fcn)"/>
-  <arg name="min_label_recall" default="0.0" doc="ignore a class's labels for the round when the current model calls fewer than this share of them by it"/>
+  <arg name="min_label_recall" default="0.1" doc="ignore a class's labels for the round when the current model calls fewer than this share of them by it (0: off; closed_loop_round's default)"/>
 
   <include file="$(find semantic_map_navigation)/launch/acquisition.launch">
     <arg name="sim" value="$(arg sim)"/>

@@ -37,3 +37,4 @@ def test_the_round_launch_acquires_from_the_map_then_writes_the_next_model(tmp_p
     assert state["training"]["fine_tune"].endswith("compact_room73b2.pt")
     assert "class offsets fitted on the round's frames" in output
     assert state["calibration"]["frames"] == len(frames), "calibrate:=true fits the offsets on the round's frames"
+    assert "label vetting: the current model calls" in output, "the launch vets the map's labels by default"

@@ -56,7 +56,9 @@ class RoundOptions:
     # Above 0: a class of whose map-labelled pixels in the round's frames the current model calls
     # fewer than this share by their class is doubted (segmentation/label_vetting), and its labels
     # and the pixels the model gives it are ignored for the round.  0 trains on the labels as made.
-    min_label_recall: float = 0.0
+    # 0.1 was set on three rounds; on five later rounds of each robot every round it acted on gained
+    # by it (models/README.md, "label vetting").
+    min_label_recall: float = 0.1
 
 
 @dataclass
