@@ -90,3 +90,16 @@ def test_the_camera_namespace_comes_from_the_robot_profile(tmp_path, launch_file
         assert any(target.startswith(f"{namespace}/") for target in remaps), (robot, remaps)
         assert not any(target.startswith(other) for target in remaps
                        for other in {"/kinect_head/", "/xtion/", "/my_camera/"} - {f"{namespace}/"}), robot
+
+
+@pytest.mark.skipif(shutil.which("rospack") is None, reason="needs the ROS tools (./setup.sh)")
+def test_the_round_launch_vets_labels_as_closed_loop_round_does():
+    # roslaunch needs a literal default: it must be the one RoundOptions owns, or the launch and the
+    # command run different rounds
+    from roslaunch.config import load_config_default
+    from semantic_map_navigation.closed_loop import RoundOptions
+    config = load_config_default([(os.path.join(LAUNCH_DIR, "closed_loop_round.launch"),
+                                   [])], None)
+    args = next(node.args for node in config.nodes if node.type == "closed_loop_round").split()
+    share = float(args[args.index("--min-label-recall") + 1])
+    assert share == RoundOptions.min_label_recall
