@@ -61,10 +61,11 @@ def first_training_frames(out, duration, width, height):
 
 
 def label_quality(directory):
-    """(label_quality's mean IoU of the labels against the truth, every class; share of badly labelled frames)."""
+    """(label_quality's mean IoU of the labels against the truth, every class; share of badly labelled
+    frames; each class's IoU, NaN where neither labels nor truth have it)."""
     from semantic_map_navigation.dataset.quality import grade_dataset
     graded = grade_dataset(directory)
-    return float(np.nanmean(graded["iou"])), graded["bad_share"]
+    return float(np.nanmean(graded["iou"])), graded["bad_share"], [float(iou) for iou in graded["iou"]]
 
 
 def fetch(model, layout_file, robot, seed):
@@ -140,7 +141,8 @@ def run_robot(job):
         rows.append(dict(round=k + 1, seed=seed, ok_before=before.succeeded, ok_after=after.succeeded,
                          map_refinement=[line.line() for line in report.refinement],
                          kept=report.acquisition.kept, map_label_iou=map_quality[0], world_label_iou=world_quality[0],
-                         map_bad=map_quality[1], world_bad=world_quality[1], wall=time.perf_counter() - started,
+                         map_bad=map_quality[1], world_bad=world_quality[1], map_label_class_iou=map_quality[2],
+                         wall=time.perf_counter() - started,
                          ignored=report.vetting.ignored if report.vetting else [],
                          label_recall=report.vetting.recall if report.vetting else [], **iu))
         print(f"  {robot} round {k + 1} (layout {seed}): mean IU {iu['own_before']:.3f} -> {iu['own_after']:.3f}, "
@@ -149,15 +151,20 @@ def run_robot(job):
               f"{report.acquisition.kept} frames; {rows[-1]['wall']:.0f} s", flush=True)
         for line in rows[-1]["map_refinement"]:
             print(f"    map: {line}", flush=True)
+        print(f"    map labels' IoU against the truth, per class: {shares(map_quality[2])}", flush=True)
         if report.vetting is not None:
-            recall = ", ".join("-" if np.isnan(share) else f"{share:.2f}" for share in report.vetting.recall)
-            print(f"    label vetting: the model before calls {recall} of each class's map labels by it; "
-                  f"ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
+            # beside the IoU above, what a threshold on the recall would have kept or ignored
+            print(f"    label vetting: the model before calls {shares(report.vetting.recall)} of each class's map "
+                  f"labels by it; ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
         with open(record, "w") as stream:  # a bench's scratch record, rewritten each round
             json.dump(rows, stream, indent=1)
     return robot, rows
+
+
+def shares(values):
+    return ", ".join("-" if np.isnan(value) else f"{value:.2f}" for value in values)
 
 
 def resumed(out, record, model, datasets):
