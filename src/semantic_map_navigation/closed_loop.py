@@ -57,7 +57,8 @@ class RoundOptions:
     # fewer than this share by their class is doubted (segmentation/label_vetting), and its labels
     # and the pixels the model gives it are ignored for the round.  0 trains on the labels as made.
     # 0.1 was set on three rounds; on five later rounds of each robot every round it acted on gained
-    # by it (models/README.md, "label vetting").
+    # by it (models/README.md, "label vetting").  0.45 lost to it on five more: it also ignored a
+    # door whose labels were two-thirds right, and the rest of the door then taught background.
     min_label_recall: float = 0.1
 
 
