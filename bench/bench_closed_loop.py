@@ -151,10 +151,10 @@ def run_robot(job):
               f"{report.acquisition.kept} frames; {rows[-1]['wall']:.0f} s", flush=True)
         for line in rows[-1]["map_refinement"]:
             print(f"    map: {line}", flush=True)
-        print(f"    map labels' IoU against the truth, per class: {shares(map_quality[2])}", flush=True)
+        print(f"    map labels' IoU against the truth, per class: {per_class_line(map_quality[2])}", flush=True)
         if report.vetting is not None:
             # beside the IoU above, what a threshold on the recall would have kept or ignored
-            print(f"    label vetting: the model before calls {shares(report.vetting.recall)} of each class's map "
+            print(f"    label vetting: the model before calls {per_class_line(report.vetting.recall)} of each class's map "
                   f"labels by it; ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
@@ -163,7 +163,7 @@ def run_robot(job):
     return robot, rows
 
 
-def shares(values):
+def per_class_line(values):
     return ", ".join("-" if np.isnan(value) else f"{value:.2f}" for value in values)
 
 
