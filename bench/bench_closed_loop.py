@@ -124,6 +124,8 @@ def run_robot(job):
         options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k, calibrate=args.calibrate,
                                min_label_recall=(RoundOptions.min_label_recall if args.min_label_recall is None
                                                  else args.min_label_recall),
+                               hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
+                                               else args.hold_out_every),
                                acquisition=AcquisitionOptions(duration=args.duration, seed=k))
         next_model = os.path.join(round_dir, "next.pt")
         try:
@@ -144,7 +146,8 @@ def run_robot(job):
                          map_bad=map_quality[1], world_bad=world_quality[1], map_label_class_iou=map_quality[2],
                          wall=time.perf_counter() - started,
                          ignored=report.vetting.ignored if report.vetting else [],
-                         label_recall=report.vetting.recall if report.vetting else [], **iu))
+                         label_recall=report.vetting.recall if report.vetting else [],
+                         held_out=vars(report.check) if report.check else None, kept_model=report.kept_model, **iu))
         print(f"  {robot} round {k + 1} (layout {seed}): mean IU {iu['own_before']:.3f} -> {iu['own_after']:.3f}, "
               f"next layout {iu['next_before']:.3f} -> {iu['next_after']:.3f}; fetch-can "
               f"{'ok' if before.succeeded else 'failed'} -> {'ok' if after.succeeded else 'failed'}; "
@@ -156,6 +159,8 @@ def run_robot(job):
             # beside the IoU above, what a threshold on the recall would have kept or ignored
             print(f"    label vetting: the model before calls {per_class_line(report.vetting.recall)} of each class's map "
                   f"labels by it; ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
+        if report.check is not None:
+            print(f"    held-out places: {report.check.line()}", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
         with open(record, "w") as stream:  # a bench's scratch record, rewritten each round
@@ -217,6 +222,9 @@ def main():
     parser.add_argument("--min-label-recall", type=float,
                         help="ignore a class's labels for a round when the current model calls fewer than this share of "
                              "them by it (0: off; default: RoundOptions's, what closed_loop_round uses)")
+    parser.add_argument("--hold-out-every", type=int,
+                        help="judge each round's fine-tune without every N-th place's frames on them first and keep the "
+                             "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     parser.add_argument("--resume", action="store_true",
                         help="go on after the rounds OUTPUT/ROBOT/rounds.json records, from their last model")
@@ -241,7 +249,8 @@ def main():
         for r in rows:
             print(f"| {robot} | {r['round']} | {r['seed']} | {r['own_before']:.3f} -> {r['own_after']:.3f} "
                   f"({r['own_after'] - r['own_before']:+.3f}) | {r['next_before']:.3f} -> {r['next_after']:.3f} | "
-                  f"{'ok' if r['ok_before'] else 'failed'} -> {'ok' if r['ok_after'] else 'failed'} | {r['kept']} | "
+                  f"{'ok' if r['ok_before'] else 'failed'} -> {'ok' if r['ok_after'] else 'failed'} | {r['kept']}"
+                  f"{' (model kept)' if r.get('kept_model') else ''} | "
                   f"{r['map_label_iou']:.3f} / {r['world_label_iou']:.3f} |")
     for robot, rows in results:
         gain = np.mean([r["own_after"] - r["own_before"] for r in rows])

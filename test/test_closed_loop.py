@@ -17,6 +17,7 @@ FRIDGE = "room73b2-hitachi-fiesta-refrigerator"
 
 
 def few_frames(duration=40.0, **training):
+    training.setdefault("hold_out_every", 0)  # the held-out places' check has tests of its own below
     return RoundOptions(acquisition=AcquisitionOptions(duration=duration), max_size=96, interval=1, batch_size=2,
                         **training)
 
@@ -92,7 +93,8 @@ def test_a_round_ignores_the_labels_of_an_object_the_map_has_where_the_model_see
         acquire_from_map(saved_map, layout, "pr2", str(tmp_path / name), few_frames())
 
     def round_on(name, min_label_recall):  # frames at their own size: the model sees little in small copies
-        options = RoundOptions(iterations=1, interval=1, batch_size=2, min_label_recall=min_label_recall)
+        options = RoundOptions(iterations=1, interval=1, batch_size=2, min_label_recall=min_label_recall,
+                               hold_out_every=0)
         return run_round(layout, layout, "pr2", model, [], str(tmp_path / f"round_{name}_{min_label_recall}"),
                          str(tmp_path / f"{name}.pt"), options, frames_dir=str(tmp_path / name))
     right, wrong = round_on("right", 0.1).vetting, round_on("wrong", 0.1).vetting
@@ -100,6 +102,40 @@ def test_a_round_ignores_the_labels_of_an_object_the_map_has_where_the_model_see
     assert wrong.recall[fridge_id] < 0.1, "the model sees no fridge where the wrong map labels one"
     assert "refrigerator" in wrong.ignored
     assert round_on("wrong", 0.0).vetting is None, "without a share the round trains on the labels as made"
+
+
+def test_a_fine_tune_that_loses_on_the_held_out_places_leaves_the_round_with_the_model_it_started_from(tmp_path, root):
+    world = f"{root}/worlds/room73b2.yaml"
+    model = f"{root}/models/compact_rgbd_room73b2.pt"
+    # a learning rate that wrecks the network: what a round must never hand on
+    options = RoundOptions(acquisition=AcquisitionOptions(duration=60.0), iterations=2, interval=1, batch_size=2,
+                           lr=1.0, hold_out_every=2)
+    report = run_round(world, world, "pr2", model, [], str(tmp_path / "round"), str(tmp_path / "next.pt"), options)
+    assert report.check.places >= 2 and 0 < report.check.held_out < report.acquisition.kept
+    assert report.check.mean_iu_after < report.check.mean_iu_before
+    assert report.kept_model and not report.check.gained
+    assert (tmp_path / "next.pt").read_bytes() == open(model, "rb").read(), "the next model is the current one"
+    assert not (tmp_path / "round" / "training" / "best.pt").exists(), "no fine-tune on every frame followed"
+
+
+def test_a_fine_tune_that_gains_on_the_held_out_places_is_followed_by_one_on_every_frame(tmp_path, root, monkeypatch):
+    import semantic_map_navigation.closed_loop as closed_loop
+    world = f"{root}/worlds/room73b2.yaml"
+    trained_on, graded = [], iter([0.5, 0.6])  # before, then after: a gain
+    real_train = closed_loop._train
+
+    def spy(model, state, frames, new, training_dir, options):
+        trained_on.append({frame[0] for frame in frames})
+        return real_train(model, state, frames, new, training_dir, options)
+    monkeypatch.setattr(closed_loop, "_train", spy)
+    monkeypatch.setattr(closed_loop, "held_out_mean_iu", lambda segmenter, frames, count: next(graded))
+    report = run_round(world, world, "pr2", f"{root}/models/compact_room73b2.pt", [], str(tmp_path / "round"),
+                       str(tmp_path / "next.pt"), few_frames(60.0, iterations=1, hold_out_every=2))
+    assert report.check.gained and not report.kept_model
+    without_held, every_frame = trained_on
+    assert len(every_frame) == report.acquisition.kept
+    assert len(every_frame - without_held) == report.check.held_out > 0, "the check trained without the held-out frames"
+    assert report.train_frames + report.val_frames == report.acquisition.kept
 
 
 def test_a_failed_write_keeps_the_earlier_next_model(tmp_path, root, monkeypatch):

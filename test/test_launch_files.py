@@ -93,8 +93,8 @@ def test_the_camera_namespace_comes_from_the_robot_profile(tmp_path, launch_file
 
 
 @pytest.mark.skipif(shutil.which("rospack") is None, reason="needs the ROS tools (./setup.sh)")
-def test_the_round_launch_vets_labels_as_closed_loop_round_does():
-    # roslaunch needs a literal default: it must be the one RoundOptions owns, or the launch and the
+def test_the_round_launch_vets_labels_and_holds_out_places_as_closed_loop_round_does():
+    # roslaunch needs literal defaults: they must be the ones RoundOptions owns, or the launch and the
     # command run different rounds
     from roslaunch.config import load_config_default
     from semantic_map_navigation.closed_loop import RoundOptions
@@ -103,3 +103,4 @@ def test_the_round_launch_vets_labels_as_closed_loop_round_does():
     args = next(node.args for node in config.nodes if node.type == "closed_loop_round").split()
     share = float(args[args.index("--min-label-recall") + 1])
     assert share == RoundOptions.min_label_recall
+    assert int(args[args.index("--hold-out-every") + 1]) == RoundOptions.hold_out_every

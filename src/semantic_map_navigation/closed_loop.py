@@ -22,6 +22,7 @@ from .segmentation.calibration import calibrate_checkpoint
 from .segmentation.checkpoint import load_checkpoint
 from .segmentation.data import load_frames, split
 from .segmentation.inference import Segmenter
+from .segmentation.held_out_places import PlaceCheck, camera_positions, frame_places, held_out_mask, held_out_mean_iu
 from .segmentation.label_vetting import doubted_classes, label_recall, without_classes
 from .segmentation.train import Trainer, TrainOptions
 from .sim.simulator import SimConfig
@@ -60,6 +61,12 @@ class RoundOptions:
     # by it (models/README.md, "label vetting").  0.45 lost to it on five more: it also ignored a
     # door whose labels were two-thirds right, and the rest of the door then taught background.
     min_label_recall: float = 0.1
+    # Above 0: the frames of every this-many-th place of the round (held_out_places) are held out, a
+    # fine-tune without them is judged on them against the current model, and the round keeps the
+    # current model unless that fine-tune gains there; otherwise the fine-tune on every frame runs.
+    # Frames belong to one place when their cameras are within place_radius m of its first frame.
+    hold_out_every: int = 3
+    place_radius: float = 0.6
 
 
 @dataclass
@@ -74,6 +81,22 @@ class RoundReport:
     refinement: list = field(default_factory=list)  # map_refinement.ObjectRefinement per object, last pass
     calibration: object = None  # calibration.Calibration on the round's frames, when options.calibrate
     vetting: object = None  # LabelVetting of the round's frames, when options.min_label_recall > 0
+    check: object = None  # held_out_places.PlaceCheck, when options.hold_out_every > 0 and two places or more
+    kept_model: bool = False  # the next model is the one the round started from (FineTune.kept_model)
+
+
+@dataclass
+class FineTune:
+    train_frames: int  # 0 when the held-out places kept the model
+    val_frames: int
+    best_val_mean_iu: float  # NaN when the held-out places kept the model
+    vetting: object  # LabelVetting, or None
+    check: object  # PlaceCheck, or None
+
+    @property
+    def kept_model(self):
+        """Whether the next model is the current one: the fine-tune did not gain on the held-out places."""
+        return self.check is not None and not self.check.gained
 
 
 @dataclass
@@ -130,38 +153,69 @@ def vet_labels(model, frames, new, class_names, min_recall):
 
 def fine_tune(model, datasets, training_dir, next_model, options=None):
     """Fine-tune checkpoint `model` on `datasets` (the last one this round's) in `training_dir`; the
-    best checkpoint by validation mean IU is copied to `next_model` atomically.  Returns (train,
-    val, best, vetting): the frame counts, the best validation mean IU and the LabelVetting of the
-    round's frames (None unless options.min_label_recall > 0)."""
+    best checkpoint by validation mean IU is copied to `next_model` atomically.  With
+    options.hold_out_every, a first fine-tune without some places' frames is judged on them
+    (segmentation/held_out_places); when it does not gain there, `model` itself is copied to
+    `next_model` and no second fine-tune runs.  Returns a FineTune."""
     options = options or RoundOptions()
     _, state = load_checkpoint(model)
     kind = state["input_kind"]
     frames, class_names = load_frames(datasets, max_size=options.max_size, input_kind=kind)
     _, new_names = read_dataset(datasets[-1])
-    new = {frame[0] for frame in frames[len(frames) - len(new_names):]}
+    new_frames = [frame[0] for frame in frames[len(frames) - len(new_names):]]
     if list(class_names) != list(state["class_names"]):
         raise RoundError(f"{model}: trained for classes {state['class_names']}, the frames have {list(class_names)}")
     vetting = None
     if options.min_label_recall > 0:
-        frames, vetting = vet_labels(model, frames, new, class_names, options.min_label_recall)
+        frames, vetting = vet_labels(model, frames, set(new_frames), class_names, options.min_label_recall)
+    check = None
+    if options.hold_out_every > 0:
+        places = frame_places(camera_positions(datasets[-1], new_names), options.place_radius)
+        held = held_out_mask(places, options.hold_out_every)
+        if held.any():
+            check = check_on_held_out_places(model, state, frames, set(new_frames), set(np.array(new_frames)[held]),
+                                             int(places.max()) + 1, class_names,
+                                             os.path.join(training_dir, "held_out_check"), options)
+            if not check.gained:
+                replace_atomically(next_model, lambda temporary: shutil.copyfile(model, temporary), suffix=".pt")
+                return FineTune(0, 0, float("nan"), vetting, check)
+    train, val, best = _train(model, state, frames, set(new_frames), training_dir, options)
+    replace_atomically(next_model, lambda temporary: shutil.copyfile(os.path.join(training_dir, "best.pt"), temporary),
+                       suffix=".pt")
+    return FineTune(train, val, best, vetting, check)
+
+
+def check_on_held_out_places(model, state, frames, new, held, places, class_names, training_dir, options):
+    """PlaceCheck: `model` fine-tuned on `frames` without the `held` ones (names), and both models'
+    mean IU on the held frames' labels; `places` is how many places the round's frames came from."""
+    _train(model, state, [frame for frame in frames if frame[0] not in held], new - held, training_dir, options)
+    held_frames = [frame for frame in frames if frame[0] in held]
+    before, after = (held_out_mean_iu(Segmenter.from_checkpoint(path), held_frames, len(class_names))
+                     for path in (model, os.path.join(training_dir, "best.pt")))
+    return PlaceCheck(places, len(held_frames), before, after)
+
+
+def _train(model, state, frames, new, training_dir, options):
+    """(train frames, validation frames, best validation mean IU) of a fine-tune of `model` on
+    `frames`, the names in `new` (this round's) drawn options.new_share of each batch; its best.pt
+    is in `training_dir`."""
     train_frames, val_frames = split(frames, options.validation_share, options.seed)
     if not train_frames or not val_frames:
         raise RoundError(f"{len(frames)} frame(s) are too few to fine-tune on (training and validation need one each)")
     os.makedirs(training_dir, exist_ok=True)
     training = TrainOptions(model=state["model_name"], iterations=options.iterations, interval=options.interval,
                             batch_size=options.batch_size, lr=options.lr, seed=options.seed, fine_tune=model,
-                            input_kind=kind, scale=tuple(state.get("training", {}).get("scale", (1.0, 1.0))))
+                            input_kind=state["input_kind"],
+                            scale=tuple(state.get("training", {}).get("scale", (1.0, 1.0))))
     weights = None
     is_new = np.array([frame[0] in new for frame in train_frames])
     if options.new_share is not None and 0 < is_new.sum() < len(train_frames):
         weights = np.where(is_new, options.new_share / is_new.sum(), (1.0 - options.new_share) / (~is_new).sum())
-    best = Trainer(training, train_frames, val_frames, class_names, training_dir, progress=False,
+    best = Trainer(training, train_frames, val_frames, state["class_names"], training_dir, progress=False,
                    sample_weights=weights).run()
-    best_path = os.path.join(training_dir, "best.pt")
-    if not os.path.exists(best_path):
+    if not os.path.exists(os.path.join(training_dir, "best.pt")):
         raise RoundError(f"{training_dir}: the fine-tune wrote no best.pt")
-    replace_atomically(next_model, lambda temporary: shutil.copyfile(best_path, temporary), suffix=".pt")
-    return len(train_frames), len(val_frames), best, vetting
+    return len(train_frames), len(val_frames), best
 
 
 def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_model, options=None, frames_dir=None):
@@ -178,10 +232,9 @@ def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_mode
         acquisition = acquire_from_map(labelled_from, layout, robot, frames_dir, options)
     elif not os.path.isdir(frames_dir):
         raise DatasetError(f"{frames_dir}: no such dataset directory")
-    train, val, best, vetting = fine_tune(model, list(old_datasets) + [frames_dir], os.path.join(work_dir, "training"),
-                                 next_model, options)
+    tuned = fine_tune(model, list(old_datasets) + [frames_dir], os.path.join(work_dir, "training"), next_model, options)
     calibration = None
-    if options.calibrate:
+    if options.calibrate and not tuned.kept_model:  # offsets fitted anew would change the model kept
         calibration, _, _ = calibrate_checkpoint(next_model, [frames_dir], next_model)
-    return RoundReport(frames_dir, acquisition, train, val, best, next_model, labelled_from, refinement, calibration,
-                       vetting)
+    return RoundReport(frames_dir, acquisition, tuned.train_frames, tuned.val_frames, tuned.best_val_mean_iu, next_model,
+                       labelled_from, refinement, calibration, tuned.vetting, tuned.check, tuned.kept_model)
