@@ -56,8 +56,8 @@ def test_held_out_mean_iu_grades_predictions_against_the_labels_ignoring_unlabel
 def test_a_frame_without_a_camera_pose_is_named(tmp_path):
     good, bad = tmp_path / "101", tmp_path / "102"
     good.mkdir(), bad.mkdir()
-    (good / "info.yaml").write_text(yaml.safe_dump({"camera_pose": {"position": [1.0, 2.0, 1.3]}}))
+    (good / "info.yaml").write_text(yaml.safe_dump({"camera_pose": {"position": [1.0, 2.0, 1.3], "orientation": [0.0, 0.0, 0.0, 1.0]}}))
     (bad / "info.yaml").write_text(yaml.safe_dump({"stamp": 1.0}))
     assert camera_positions(str(tmp_path), ["101"]).tolist() == [[1.0, 2.0]]
-    with pytest.raises(DatasetError, match=r"102/info.yaml: holding out places needs camera_pose.position"):
+    with pytest.raises(DatasetError, match=r"102: holding out places needs camera_pose in info.yaml"):
         camera_positions(str(tmp_path), ["101", "102"])

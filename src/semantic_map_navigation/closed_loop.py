@@ -163,23 +163,24 @@ def fine_tune(model, datasets, training_dir, next_model, options=None):
     frames, class_names = load_frames(datasets, max_size=options.max_size, input_kind=kind)
     _, new_names = read_dataset(datasets[-1])
     new_frames = [frame[0] for frame in frames[len(frames) - len(new_names):]]
+    new = set(new_frames)
     if list(class_names) != list(state["class_names"]):
         raise RoundError(f"{model}: trained for classes {state['class_names']}, the frames have {list(class_names)}")
     vetting = None
     if options.min_label_recall > 0:
-        frames, vetting = vet_labels(model, frames, set(new_frames), class_names, options.min_label_recall)
+        frames, vetting = vet_labels(model, frames, new, class_names, options.min_label_recall)
     check = None
     if options.hold_out_every > 0:
         places = frame_places(camera_positions(datasets[-1], new_names), options.place_radius)
         held = held_out_mask(places, options.hold_out_every)
         if held.any():
-            check = check_on_held_out_places(model, state, frames, set(new_frames), set(np.array(new_frames)[held]),
+            check = check_on_held_out_places(model, state, frames, new, set(np.array(new_frames)[held]),
                                              int(places.max()) + 1, class_names,
                                              os.path.join(training_dir, "held_out_check"), options)
             if not check.gained:
                 replace_atomically(next_model, lambda temporary: shutil.copyfile(model, temporary), suffix=".pt")
                 return FineTune(0, 0, float("nan"), vetting, check)
-    train, val, best = _train(model, state, frames, set(new_frames), training_dir, options)
+    train, val, best = _train(model, state, frames, new, training_dir, options)
     replace_atomically(next_model, lambda temporary: shutil.copyfile(os.path.join(training_dir, "best.pt"), temporary),
                        suffix=".pt")
     return FineTune(train, val, best, vetting, check)

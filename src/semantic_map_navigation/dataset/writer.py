@@ -203,14 +203,24 @@ def read_dataset(directory):
     return meta, frames
 
 
+def frame_pose(path, needed_by, info=None):
+    """The camera pose in the map of the frame directory `path` (its info.yaml's camera_pose, or
+    that of `info` when already read).  DatasetError names `needed_by` when it is missing or malformed."""
+    info = read_yaml_file(os.path.join(path, "info.yaml")) if info is None else info
+    try:
+        return Pose(info["camera_pose"]["position"], info["camera_pose"]["orientation"])
+    except (ValueError, KeyError, TypeError) as error:
+        raise DatasetError(f"{path}: {needed_by} needs camera_pose in info.yaml ({type(error).__name__}: {error})") from error
+
+
 def frame_geometry(path, needed_by):
     """(depth, camera pose in the map, CameraModel) of the frame directory `path`: its depth.npy and
     the camera_pose and intrinsics of its info.yaml.  DatasetError names `needed_by` when one is
     missing or malformed."""
     info = read_yaml_file(os.path.join(path, "info.yaml"))
+    pose = frame_pose(path, needed_by, info)
     try:
         depth = np.load(os.path.join(path, "depth.npy"))
-        pose = Pose(info["camera_pose"]["position"], info["camera_pose"]["orientation"])
         k = info["intrinsics"]["K"]
         camera = CameraModel(info["intrinsics"]["width"], info["intrinsics"]["height"], k[0], k[4], k[2], k[5], 0.0, np.inf)
     except (OSError, ValueError, KeyError, TypeError) as error:

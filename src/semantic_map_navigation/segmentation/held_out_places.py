@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dataset.writer import DatasetError, read_yaml_file
+from ..dataset.writer import frame_pose
 from .metrics import confusion_histogram, label_accuracy_score
 
 
@@ -36,14 +36,8 @@ class PlaceCheck:
 
 def camera_positions(directory, names):
     """(N, 2) map-frame x, y of each frame's camera (its info.yaml's camera_pose)."""
-    positions = []
-    for name in names:
-        path = os.path.join(directory, name, "info.yaml")
-        try:
-            positions.append([float(v) for v in read_yaml_file(path)["camera_pose"]["position"][:2]])
-        except (KeyError, TypeError, ValueError, IndexError) as error:
-            raise DatasetError(f"{path}: holding out places needs camera_pose.position ({type(error).__name__}: {error})") from error
-    return np.array(positions, dtype=float).reshape(-1, 2)
+    return np.array([frame_pose(os.path.join(directory, name), "holding out places").position[:2] for name in names],
+                    dtype=float).reshape(-1, 2)
 
 
 def frame_places(positions, radius):
