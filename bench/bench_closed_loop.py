@@ -88,6 +88,7 @@ def mean_iu(model, layout_file, robot, frames, seed):
 
 def run_robot(job):
     import torch
+    from semantic_map_navigation.atomic_file import atomic_open
     from semantic_map_navigation.closed_loop import RoundError, RoundOptions, acquire_from_map, run_round
     from semantic_map_navigation.coverage import NoWaypoint
     from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions
@@ -163,7 +164,7 @@ def run_robot(job):
             print(f"    held-out places: {report.check.line()}", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
-        with open(record, "w") as stream:  # a bench's scratch record, rewritten each round
+        with atomic_open(record) as stream:  # rewritten each round: --resume reads it back
             json.dump(rows, stream, indent=1)
     return robot, rows
 

@@ -53,6 +53,25 @@ def test_held_out_mean_iu_grades_predictions_against_the_labels_ignoring_unlabel
     assert held_out_mean_iu(Echo(all_background), frames, 2) == pytest.approx((4 / 7 + 0.0) / 2)
 
 
+def test_a_class_the_labels_do_not_show_is_not_judged_but_its_pixels_count_against_the_truth():
+    # vetting ignored class 2 (IGNORE where the map or the model before had it): the labels show 0 and 1
+    labels = np.array([[0, 0, 0, 1], [0, 0, 1, 255]], dtype=np.uint8)
+    frames = [("a/1", None, labels)]
+    calls_two = np.array([[0, 0, 2, 1], [0, 0, 1, 2]], dtype=np.int64)
+    # class 2 is not judged (fcn's score would count its IU as 0, a third of the mean);
+    # its pixel on the background is one background pixel missed: 4 of 5; the class: 2 of 2
+    assert held_out_mean_iu(Echo(calls_two), frames, 3) == pytest.approx((4 / 5 + 1.0) / 2)
+    assert held_out_mean_iu(Echo(np.where(labels == 255, 0, labels).astype(np.int64)), frames, 3) == pytest.approx(1.0)
+
+
+def test_held_out_frames_with_nothing_labelled_judge_nothing_and_keep_the_model():
+    ignored = np.full((2, 3), 255, dtype=np.uint8)
+    score = held_out_mean_iu(Echo(np.zeros((2, 3), dtype=np.int64)), [("a/1", None, ignored)], 3)
+    assert np.isnan(score)
+    assert not PlaceCheck(3, 1, score, score).gained
+    assert not PlaceCheck(3, 1, 0.5, score).gained
+
+
 def test_a_frame_without_a_camera_pose_is_named(tmp_path):
     good, bad = tmp_path / "101", tmp_path / "102"
     good.mkdir(), bad.mkdir()

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dataset.writer import frame_pose
-from .metrics import confusion_histogram, label_accuracy_score
+from .metrics import class_iu, confusion_histogram
 
 
 @dataclass
@@ -66,9 +66,16 @@ def held_out_mask(places, every):
 
 
 def held_out_mean_iu(segmenter, frames, class_count):
-    """Mean IU (fcn's label_accuracy_score) of `segmenter`'s predictions on (name, image, labels)
-    frames, against their labels."""
+    """Mean IU of `segmenter`'s predictions on (name, image, labels) frames, against their labels,
+    over the classes those labels show (NaN when they show none).  A class with no labelled pixel
+    there, because vetting ignored its labels or it is out of view, has nothing to be judged
+    against: counting its IU as 0 as soon as a model predicts a pixel of it (fcn's
+    label_accuracy_score) judged the fine-tune by those few pixels.  In layout 3932 the humanoid's
+    fine-tune gained on all four classes shown (0.882 -> 0.927) and was refused at 0.741 for 2830
+    pixels of the drawer, whose labels vetting had ignored.  Those pixels still count against the
+    class their labels give."""
     histogram = np.zeros((class_count, class_count), dtype=np.int64)
     for _, image, labels in frames:
         histogram += confusion_histogram(labels, segmenter.predict_network_image(image), class_count)
-    return float(label_accuracy_score(histogram)[2])
+    shown = histogram.sum(axis=1) > 0
+    return float(np.mean(class_iu(histogram)[shown])) if shown.any() else float("nan")
