@@ -169,6 +169,25 @@ def run_robot(job):
     return robot, rows
 
 
+def table_lines(results):
+    """The rounds as one markdown table: models/README.md's closed-loop tables."""
+    yield ("| robot | round | layout | mean IU before -> after (its layout) | next layout before -> after | "
+           "fetch-can before -> after | frames | label IoU from map / from true layout | "
+           "held-out places: mean IU (map labels) before -> after | ignored |")
+    yield "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    for robot, rows in results:
+        for r in rows:
+            check = r.get("held_out")  # None when the check was off, absent in records older than it
+            held = (f"{check['held_out']} of {check['places']} places: {check['mean_iu_before']:.3f} -> "
+                    f"{check['mean_iu_after']:.3f}" if check else "-")
+            yield (f"| {robot} | {r['round']} | {r['seed']} | {r['own_before']:.3f} -> {r['own_after']:.3f} "
+                   f"({r['own_after'] - r['own_before']:+.3f}) | {r['next_before']:.3f} -> {r['next_after']:.3f} | "
+                   f"{'ok' if r['ok_before'] else 'failed'} -> {'ok' if r['ok_after'] else 'failed'} | {r['kept']}"
+                   f"{' (model kept)' if r.get('kept_model') else ''} | "
+                   f"{r['map_label_iou']:.3f} / {r['world_label_iou']:.3f} | {held} | "
+                   f"{', '.join(r.get('ignored', [])) or 'none'} |")
+
+
 def per_class_line(values):
     return ", ".join("-" if np.isnan(value) else f"{value:.2f}" for value in values)
 
@@ -243,19 +262,12 @@ def main():
     print(f"\n{args.rounds} rounds per robot in {time.perf_counter() - started:.0f} s wall; layouts "
           f"{args.first_seed}-{args.first_seed + args.rounds - 1} (+{args.first_seed + args.rounds} not yet visited); "
           f"{args.iterations} fine-tuning iterations, {args.duration:.0f} s acquisition per round\n")
-    print("| robot | round | layout | mean IU before -> after (its layout) | next layout before -> after | "
-          "fetch-can before -> after | frames | label IoU from map / from true layout |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for robot, rows in results:
-        for r in rows:
-            print(f"| {robot} | {r['round']} | {r['seed']} | {r['own_before']:.3f} -> {r['own_after']:.3f} "
-                  f"({r['own_after'] - r['own_before']:+.3f}) | {r['next_before']:.3f} -> {r['next_after']:.3f} | "
-                  f"{'ok' if r['ok_before'] else 'failed'} -> {'ok' if r['ok_after'] else 'failed'} | {r['kept']}"
-                  f"{' (model kept)' if r.get('kept_model') else ''} | "
-                  f"{r['map_label_iou']:.3f} / {r['world_label_iou']:.3f} |")
+    for line in table_lines(results):
+        print(line)
     for robot, rows in results:
         gain = np.mean([r["own_after"] - r["own_before"] for r in rows])
-        print(f"{robot}: mean gain in its layout {gain:+.3f}; fetch-can {sum(r['ok_before'] for r in rows)}/{len(rows)} "
+        next_gain = np.mean([r["next_after"] - r["next_before"] for r in rows])
+        print(f"{robot}: mean gain in its layout {gain:+.3f}, in the next {next_gain:+.3f}; fetch-can {sum(r['ok_before'] for r in rows)}/{len(rows)} "
               f"before, {sum(r['ok_after'] for r in rows)}/{len(rows)} after; label IoU map {np.mean([r['map_label_iou'] for r in rows]):.3f}"
               f" vs true layout {np.mean([r['world_label_iou'] for r in rows]):.3f}")
     png = os.path.join(args.output, "closed_loop_iu.png")
