@@ -267,8 +267,8 @@ def main():
     for robot, rows in results:
         gain = np.mean([r["own_after"] - r["own_before"] for r in rows])
         next_gain = np.mean([r["next_after"] - r["next_before"] for r in rows])
-        print(f"{robot}: mean gain in its layout {gain:+.3f}, in the next {next_gain:+.3f}; fetch-can {sum(r['ok_before'] for r in rows)}/{len(rows)} "
-              f"before, {sum(r['ok_after'] for r in rows)}/{len(rows)} after; label IoU map {np.mean([r['map_label_iou'] for r in rows]):.3f}"
+        print(f"{robot}: mean gain in its layout {gain:+.3f}, in the next {next_gain:+.3f}; "
+              f"fetch-can {sum(r['ok_before'] for r in rows)}/{len(rows)} before, {sum(r['ok_after'] for r in rows)}/{len(rows)} after; label IoU map {np.mean([r['map_label_iou'] for r in rows]):.3f}"
               f" vs true layout {np.mean([r['world_label_iou'] for r in rows]):.3f}")
     png = os.path.join(args.output, "closed_loop_iu.png")
     plot(results, png)
