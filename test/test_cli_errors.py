@@ -200,3 +200,20 @@ def test_bench_fetch_can_refuses_through_ros_outside_the_ros_environment():
     result = subprocess.run([sys.executable, os.path.join(ROOT, "bench", "bench_fetch_can.py"), "--through-ros", "1",
                              "--rearrangements", "0"], capture_output=True, text=True, timeout=120, env=env)
     assert_refused(result, 2, "--through-ros", "ROS_PACKAGE_PATH", "with_env.sh")
+
+
+def test_bench_round_refit_refuses_a_recorded_round_without_its_frames_before_fine_tuning(tmp_path):
+    # A refit that found a round's frames missing only after the rounds before it would have cost
+    # their fine-tunes: every recorded round is checked first.
+    model = tmp_path / "m0.pt"
+    model.write_bytes(b"not read before the check")
+    dataset = tiny_dataset(tmp_path / "old", 2)
+    round_dir = tmp_path / "run" / "pr2" / "round_1"
+    (round_dir / "frames").mkdir(parents=True)
+    (round_dir / "next.pt").write_bytes(b"")
+    (tmp_path / "run" / "pr2" / "rounds.json").write_text('[{"round": 1, "seed": 3934}]')
+    result = subprocess.run([sys.executable, os.path.join(ROOT, "bench", "bench_round_refit.py"), "-o",
+                             str(tmp_path / "run"), "--robots", "pr2", "--model", str(model), "--first-training", dataset],
+                            capture_output=True, text=True, timeout=120)
+    assert_refused(result, 1, "rounds.json records round 1", "frames_from_true_layout")
+    assert not (tmp_path / "run" / "pr2" / "refit_true-layout_seed+0").exists()
