@@ -123,6 +123,7 @@ def run_robot(job):
         saved_map = os.path.join(round_dir, "map.yaml")
         before.semantic_map.save(saved_map)
         options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k, calibrate=args.calibrate,
+                               average_decay=args.average_decay,
                                min_label_recall=(RoundOptions.min_label_recall if args.min_label_recall is None
                                                  else args.min_label_recall),
                                hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
@@ -228,6 +229,7 @@ def plot(results, path):
 
 
 def main():
+    from semantic_map_navigation.arguments import average_decay, cli
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("-o", "--output", required=True)
     parser.add_argument("--first-seed", type=int, default=3100)
@@ -245,6 +247,8 @@ def main():
     parser.add_argument("--hold-out-every", type=int,
                         help="judge each round's fine-tune without every N-th place's frames on them first and keep the "
                              "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")
+    parser.add_argument("--average-decay", type=cli(average_decay), default=0.0,
+                        help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     parser.add_argument("--resume", action="store_true",
                         help="go on after the rounds OUTPUT/ROBOT/rounds.json records, from their last model")

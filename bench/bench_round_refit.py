@@ -56,7 +56,8 @@ def refit_robot(job):
     robot, args = job
     torch.set_num_threads(args.threads)
     out = os.path.join(args.output, robot)
-    work = os.path.join(out, f"refit_{args.labels}_seed{args.seed_offset:+d}")
+    work = os.path.join(out, f"refit_{args.labels}_seed{args.seed_offset:+d}"
+                              f"{f'_average{args.average_decay:g}' if args.average_decay else ''}")
     os.makedirs(work, exist_ok=True)
     model, datasets, rows = str(args.model), list(args.first_training), []
     for row in recorded_rounds(args.output, robot)[:args.rounds]:
@@ -66,6 +67,7 @@ def refit_robot(job):
         truth = args.labels == "true-layout"
         # bench_closed_loop's settings for round k (its seed is k - 1), less the check
         options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k - 1 + args.seed_offset, hold_out_every=0,
+                               average_decay=args.average_decay,
                                min_label_recall=0 if truth else RoundOptions.min_label_recall)
         refit = os.path.join(work, f"next_{k}.pt")
         fine_tune(model, datasets + [os.path.join(round_dir, "frames_from_true_layout" if truth else "frames")],
@@ -104,6 +106,7 @@ def mean_difference(rows, layout):
 
 
 def main():
+    from semantic_map_navigation.arguments import average_decay, cli
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("-o", "--output", required=True, help="a bench_closed_loop.py output directory")
     parser.add_argument("--robots", nargs="+", default=["pr2", "hrp2"])
@@ -117,6 +120,8 @@ def main():
                         help="the round's own frames labelled from the true layout, or from the map as run")
     parser.add_argument("--seed-offset", type=int, default=0, help="added to each round's training seed")
     parser.add_argument("--rounds", type=int, help="refit only the first ROUNDS recorded rounds (default: all)")
+    parser.add_argument("--average-decay", type=cli(average_decay), default=0.0,
+                        help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     args = parser.parse_args()
     if not os.path.exists(args.model):

@@ -68,6 +68,33 @@ def test_compact_model_overfits_a_tiny_dataset(tmp_path):
     assert "val" in (tmp_path / "log.csv").read_text()
 
 
+def test_a_weight_average_is_what_best_pt_keeps_and_resume_goes_on_with_it(tmp_path):
+    frames, classes = synthetic_frames(), ["background", "square", "bar"]
+    options = TrainOptions(model="compact", iterations=40, interval=40, batch_size=6, lr=3e-3, average_decay=0.9)
+    trainer = Trainer(options, frames, frames, classes, str(tmp_path), progress=False)
+    trainer.run()
+    best = load_checkpoint(str(tmp_path / "best.pt"))[1]["state_dict"]
+    averaged, last = trainer.average.module.state_dict(), trainer.model.state_dict()
+    for name in ("stem.0.0.weight", "stem.0.1.running_mean"):
+        torch.testing.assert_close(best[name], averaged[name])
+        assert not torch.allclose(best[name], last[name])
+    resumed = Trainer(TrainOptions(**{**options.__dict__, "iterations": 60}), frames, frames, classes, str(tmp_path),
+                      resume=True, progress=False)
+    assert int(resumed.average.n_averaged) == 40
+    torch.testing.assert_close(resumed.average.module.state_dict()["stem.0.0.weight"], averaged["stem.0.0.weight"])
+    resumed.run()
+    assert int(resumed.average.n_averaged) == 60
+
+
+def test_resuming_with_a_weight_average_refuses_a_run_written_without_one(tmp_path):
+    frames, classes = synthetic_frames(), ["background", "square", "bar"]
+    Trainer(TrainOptions(model="compact", iterations=5, interval=5, batch_size=2), frames, frames, classes, str(tmp_path),
+            progress=False).run()
+    with pytest.raises(CheckpointError, match="last.pt: written without a weight average"):
+        Trainer(TrainOptions(model="compact", iterations=10, interval=5, batch_size=2, average_decay=0.9), frames, frames,
+                classes, str(tmp_path), resume=True, progress=False)
+
+
 def test_clipping_holds_the_gradient_norm_at_five():
     model = make_model("compact", 3)
     loss = model(torch.randn(2, 3, 32, 32)).pow(2).sum() * 1e4

@@ -80,6 +80,14 @@ def unit_interval(value):
     return number
 
 
+def average_decay(value):
+    """0 (no weight average) or a moving average's decay per step, below 1 (at 1 it never moves)."""
+    number = _number(value, float)
+    if not 0.0 <= number < 1.0:
+        raise ValueError(f"expected 0 (off) or a decay from 0 to 1 (1 excluded), got {number:g}")
+    return number
+
+
 def scale_factor(value):
     number = _number(value, float)
     if not 0.0 < number <= 1.0:

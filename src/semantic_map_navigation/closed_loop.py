@@ -67,6 +67,9 @@ class RoundOptions:
     # Frames belong to one place when their cameras are within place_radius m of its first frame.
     hold_out_every: int = 3
     place_radius: float = 0.6
+    # Above 0: each fine-tune keeps the moving average of its weights at this decay per iteration
+    # (TrainOptions.average_decay) rather than its last step's network.
+    average_decay: float = 0.0
 
 
 @dataclass
@@ -206,7 +209,7 @@ def _train(model, state, frames, new, training_dir, options):
     os.makedirs(training_dir, exist_ok=True)
     training = TrainOptions(model=state["model_name"], iterations=options.iterations, interval=options.interval,
                             batch_size=options.batch_size, lr=options.lr, seed=options.seed, fine_tune=model,
-                            input_kind=state["input_kind"],
+                            input_kind=state["input_kind"], average_decay=options.average_decay,
                             scale=tuple(state.get("training", {}).get("scale", (1.0, 1.0))))
     weights = None
     is_new = np.array([frame[0] in new for frame in train_frames])

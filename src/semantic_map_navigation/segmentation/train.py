@@ -11,6 +11,7 @@ import numpy as np
 import torch
 import torch.distributed as dist
 from torch.nn import functional as F
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from tqdm import tqdm
 
 from ..atomic_file import atomic_open, replace_atomically
@@ -41,6 +42,11 @@ class TrainOptions:
     input_kind: str = "rgb"  # "rgb" | "rgbd" (segmentation/inputs.py); RGB-D for the compact model only
     scale: tuple = (1.0, 1.0)  # random scale range of the augmentation (crop or pad back to size)
     balance_classes: float = 0.0  # power of the median frequency balancing weights (0: off, 1: SegNet's)
+    # Above 0: what is validated and kept as best.pt is the exponential moving average of the
+    # weights and batch-norm statistics at this decay per iteration (torch's AveragedModel), not the
+    # last step's network.  A short fine-tune at a constant rate ends where its last few batches of
+    # eight left it: a closed-loop round refitted with another seed moved by up to 0.1 mean IU.
+    average_decay: float = 0.0
 
 
 def clip_gradients(model, max_norm):
@@ -155,11 +161,17 @@ class Trainer:
         if options.fine_tune and not (resume and os.path.exists(self.last_path)):
             self.model.load_state_dict(fine_tune_weights(options.fine_tune, options.model, self.class_names,
                                                          options.input_kind))
+        self.average = (AveragedModel(self.model, multi_avg_fn=get_ema_multi_avg_fn(options.average_decay), use_buffers=True)
+                        if options.average_decay > 0 else None)
         if resume and os.path.exists(self.last_path):
             _, state = load_checkpoint(self.last_path)
             self.model.load_state_dict(state["state_dict"])
             self.optimizer.load_state_dict(state["optimizer"])
             self.iteration, self.best_mean_iu = state["iteration"], state["best_mean_iu"]
+            if self.average is not None:
+                if "average" not in state:
+                    raise CheckpointError(f"{self.last_path}: written without a weight average; resume it without one")
+                self.average.load_state_dict(state["average"])
         self.network = self.model
         if self.distributed:
             self.network = torch.nn.parallel.DistributedDataParallel(
@@ -197,17 +209,30 @@ class Trainer:
         loss.backward()
         self.last_gradient_norm = clip_gradients(self.model, self.options.clip_norm)
         self.optimizer.step()
+        if self.average is not None:
+            self.average.update_parameters(self.model)
         prediction = logits.argmax(1).detach().cpu().numpy()
         truth = labels.cpu().numpy()
         histogram = confusion_histogram(np.where(truth == IGNORE, -1, truth), prediction, len(self.class_names))
         return loss.item(), histogram
 
+    @property
+    def judged_model(self):
+        """The network validation grades and best.pt holds: the weight average when there is one."""
+        return self.model if self.average is None else self.average.module
+
     def save(self, path, with_optimizer=True):
-        """last.pt keeps the optimizer for --resume; best.pt is what inference ships, without it."""
+        """last.pt keeps the optimizer (and the weight average) for --resume; best.pt is what
+        inference ships, without them."""
         extra = {"iteration": self.iteration, "best_mean_iu": self.best_mean_iu}
+        model = self.model
         if with_optimizer:
             extra["optimizer"] = self.optimizer.state_dict()
-        save_checkpoint(path, self.model, self.options.model, self.class_names, asdict(self.options),
+            if self.average is not None:
+                extra["average"] = self.average.state_dict()
+        else:
+            model = self.judged_model
+        save_checkpoint(path, model, self.options.model, self.class_names, asdict(self.options),
                         model_kwargs=self.model_kwargs, extra=extra, input_kind=self.options.input_kind)
 
     def run(self):
@@ -228,7 +253,7 @@ class Trainer:
                                                *label_accuracy_score(histogram), round(seconds, 2)])))
                 losses, histogram = [], np.zeros_like(histogram)
                 if self.rank == 0:
-                    val_loss, scores = evaluate(self.model, self.val_frames, len(self.class_names), self.device,
+                    val_loss, scores = evaluate(self.judged_model, self.val_frames, len(self.class_names), self.device,
                                                 mean=self.mean, std=self.std)
                     self.log(dict(zip(LOG_FIELDS, [self.iteration, "val", val_loss, *scores, round(seconds, 2)])))
                     bar.set_postfix(val_mean_iu=f"{scores[2]:.3f}")
