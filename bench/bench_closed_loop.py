@@ -230,6 +230,7 @@ def plot(results, path):
 
 def main():
     from semantic_map_navigation.arguments import average_decay, cli
+    from semantic_map_navigation.closed_loop import RoundOptions
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("-o", "--output", required=True)
     parser.add_argument("--first-seed", type=int, default=3100)
@@ -247,7 +248,7 @@ def main():
     parser.add_argument("--hold-out-every", type=int,
                         help="judge each round's fine-tune without every N-th place's frames on them first and keep the "
                              "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")
-    parser.add_argument("--average-decay", type=cli(average_decay), default=0.0,
+    parser.add_argument("--average-decay", type=cli(average_decay), default=RoundOptions.average_decay,
                         help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     parser.add_argument("--resume", action="store_true",

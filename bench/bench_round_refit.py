@@ -5,7 +5,8 @@ with, and one thing changed:
   --labels true-layout  its own frames labelled from the true layout instead of the saved map
                         (frames_from_true_layout: the same poses, the acquisition seeded alike);
                         label vetting is off, since labels from the truth need no doubting;
-  --labels map          its own frames as run (map labels, vetting as run); with --seed-offset,
+  --labels map          its own frames as run (map labels, vetting at RoundOptions's threshold,
+                        bench_closed_loop's default); with --seed-offset,
                         another training seed: how much the seed alone moves the round's figure.
 The held-out check is off for the refit (a refit is the fine-tune of a round that goes on); a round
 whose check kept the model is refitted all the same, and marked.  The loop goes on as it ran: round
@@ -56,15 +57,17 @@ def refit_robot(job):
     robot, args = job
     torch.set_num_threads(args.threads)
     out = os.path.join(args.output, robot)
-    work = os.path.join(out, f"refit_{args.labels}_seed{args.seed_offset:+d}"
-                              f"{f'_average{args.average_decay:g}' if args.average_decay else ''}")
+    variant = f"refit_{args.labels}_seed{args.seed_offset:+d}"
+    if args.average_decay:
+        variant += f"_average{args.average_decay:g}"
+    work = os.path.join(out, variant)
     os.makedirs(work, exist_ok=True)
+    truth = args.labels == "true-layout"
     model, datasets, rows = str(args.model), list(args.first_training), []
     for row in recorded_rounds(args.output, robot)[:args.rounds]:
         k = row["round"]
         round_dir = os.path.join(out, f"round_{k}")
         started = time.perf_counter()
-        truth = args.labels == "true-layout"
         # bench_closed_loop's settings for round k (its seed is k - 1), less the check
         options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k - 1 + args.seed_offset, hold_out_every=0,
                                average_decay=args.average_decay,
@@ -107,6 +110,7 @@ def mean_difference(rows, layout):
 
 def main():
     from semantic_map_navigation.arguments import average_decay, cli
+    from semantic_map_navigation.closed_loop import RoundOptions
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("-o", "--output", required=True, help="a bench_closed_loop.py output directory")
     parser.add_argument("--robots", nargs="+", default=["pr2", "hrp2"])
@@ -120,7 +124,7 @@ def main():
                         help="the round's own frames labelled from the true layout, or from the map as run")
     parser.add_argument("--seed-offset", type=int, default=0, help="added to each round's training seed")
     parser.add_argument("--rounds", type=int, help="refit only the first ROUNDS recorded rounds (default: all)")
-    parser.add_argument("--average-decay", type=cli(average_decay), default=0.0,
+    parser.add_argument("--average-decay", type=cli(average_decay), default=RoundOptions.average_decay,
                         help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     args = parser.parse_args()
