@@ -123,7 +123,7 @@ def run_robot(job):
         saved_map = os.path.join(round_dir, "map.yaml")
         before.semantic_map.save(saved_map)
         options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k, calibrate=args.calibrate,
-                               average_decay=args.average_decay,
+                               average_decay=args.average_decay, fine_tunes=args.fine_tunes,
                                min_label_recall=(RoundOptions.min_label_recall if args.min_label_recall is None
                                                  else args.min_label_recall),
                                hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
@@ -141,6 +141,7 @@ def run_robot(job):
         iu = {name: mean_iu(m, path, robot, args.frames, 7) for name, m, path in
               (("own_before", model, layout), ("own_after", next_model, layout),
                ("next_before", model, next_layout), ("next_after", next_model, next_layout))}
+        members = member_figures(round_dir, report, layout, next_layout, robot, args.frames)
         after = fetch(next_model, layout, robot, seed)
         rows.append(dict(round=k + 1, seed=seed, ok_before=before.succeeded, ok_after=after.succeeded,
                          map_refinement=[line.line() for line in report.refinement],
@@ -149,7 +150,8 @@ def run_robot(job):
                          wall=time.perf_counter() - started,
                          ignored=report.vetting.ignored if report.vetting else [],
                          label_recall=report.vetting.recall if report.vetting else [],
-                         held_out=vars(report.check) if report.check else None, kept_model=report.kept_model, **iu))
+                         held_out=vars(report.check) if report.check else None, kept_model=report.kept_model,
+                         **members, **iu))
         print(f"  {robot} round {k + 1} (layout {seed}): mean IU {iu['own_before']:.3f} -> {iu['own_after']:.3f}, "
               f"next layout {iu['next_before']:.3f} -> {iu['next_after']:.3f}; fetch-can "
               f"{'ok' if before.succeeded else 'failed'} -> {'ok' if after.succeeded else 'failed'}; "
@@ -163,11 +165,27 @@ def run_robot(job):
                   f"labels by it; ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
         if report.check is not None:
             print(f"    held-out places: {report.check.line()}", flush=True)
+        if members:
+            print(f"    the averaged fine-tunes alone: its layout "
+                  f"{', '.join(f'{iu:.3f}' for iu in members['members_own'])}, next layout "
+                  f"{', '.join(f'{iu:.3f}' for iu in members['members_next'])} "
+                  f"(the first is the fine-tune one seed would have made)", flush=True)
         datasets.append(report.frames_dir)
         model = next_model
         with atomic_open(record) as stream:  # rewritten each round: --resume reads it back
             json.dump(rows, stream, indent=1)
     return robot, rows
+
+
+def member_figures(round_dir, report, layout, next_layout, robot, frames):
+    """{members_own, members_next}: mean IU of each fine-tune that a round with fine_tunes above 1
+    averaged, in its layout and the next; empty when there were none (one fine-tune, or the model kept)."""
+    members = sorted(Path(round_dir, "training").glob("fine_tune_*/best.pt"),
+                     key=lambda path: int(path.parent.name.rsplit("_", 1)[1]))
+    if report.kept_model or not members:
+        return {}
+    return {"members_own": [mean_iu(str(path), layout, robot, frames, 7) for path in members],
+            "members_next": [mean_iu(str(path), next_layout, robot, frames, 7) for path in members]}
 
 
 def table_lines(results):
@@ -229,7 +247,7 @@ def plot(results, path):
 
 
 def main():
-    from semantic_map_navigation.arguments import average_decay, cli
+    from semantic_map_navigation.arguments import average_decay, cli, positive_int
     from semantic_map_navigation.closed_loop import RoundOptions
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("-o", "--output", required=True)
@@ -250,6 +268,8 @@ def main():
                              "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")
     parser.add_argument("--average-decay", type=cli(average_decay), default=RoundOptions.average_decay,
                         help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
+    parser.add_argument("--fine-tunes", type=cli(positive_int), default=RoundOptions.fine_tunes,
+                        help="fine-tunes per round, with successive seeds, whose weights are averaged into the next model")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
     parser.add_argument("--resume", action="store_true",
                         help="go on after the rounds OUTPUT/ROBOT/rounds.json records, from their last model")
@@ -275,6 +295,15 @@ def main():
         print(f"{robot}: mean gain in its layout {gain:+.3f}, in the next {next_gain:+.3f}; "
               f"fetch-can {sum(r['ok_before'] for r in rows)}/{len(rows)} before, {sum(r['ok_after'] for r in rows)}/{len(rows)} after; label IoU map {np.mean([r['map_label_iou'] for r in rows]):.3f}"
               f" vs true layout {np.mean([r['world_label_iou'] for r in rows]):.3f}")
+        averaged = [r for r in rows if "members_own" in r]
+        if averaged:
+            for layout in ("own", "next"):
+                first = np.mean([r[f"members_{layout}"][0] - r[f"{layout}_before"] for r in averaged])
+                each = np.mean([np.mean(r[f"members_{layout}"]) - r[f"{layout}_before"] for r in averaged])
+                soup = np.mean([r[f"{layout}_after"] - r[f"{layout}_before"] for r in averaged])
+                print(f"{robot}, the {len(averaged)} rounds that averaged fine-tunes, mean gain in "
+                      f"{'its' if layout == 'own' else 'the next'} layout: {soup:+.3f} averaged, {first:+.3f} the first "
+                      f"fine-tune alone, {each:+.3f} each alone on average")
     png = os.path.join(args.output, "closed_loop_iu.png")
     plot(results, png)
     print(f"plot: {png}")

@@ -63,6 +63,21 @@ def test_a_round_writes_the_next_model_and_the_next_round_starts_from_it(tmp_pat
     assert moved_by_second < 1e-6, "the second round started from the first round's model"
 
 
+def test_a_round_with_two_fine_tunes_hands_on_the_average_of_their_weights(tmp_path, root):
+    world = f"{root}/worlds/room73b2.yaml"
+    report = run_round(world, world, "pr2", f"{root}/models/compact_room73b2.pt", [], str(tmp_path / "round"),
+                       str(tmp_path / "next.pt"), few_frames(30.0, iterations=2, lr=1e-2, fine_tunes=2))
+    training = tmp_path / "round" / "training"
+    members = [torch.load(training / f"fine_tune_{i}" / "best.pt", weights_only=False) for i in (0, 1)]
+    assert [member["training"]["seed"] for member in members] == [0, 1], "the members run with successive seeds"
+    handed_on = torch.load(tmp_path / "next.pt", weights_only=False)["state_dict"]
+    name = "stem.0.0.weight"
+    assert float((members[0]["state_dict"][name] - members[1]["state_dict"][name]).abs().max()) > 1e-5, \
+        "two seeds train two networks"
+    torch.testing.assert_close(handed_on[name], (members[0]["state_dict"][name] + members[1]["state_dict"][name]) / 2)
+    assert 0.0 <= report.best_val_mean_iu <= 1.0, "the average is validated"
+
+
 def test_a_round_fits_the_next_models_class_offsets_on_its_own_frames_only_when_asked(tmp_path, root):
     world = f"{root}/worlds/room73b2.yaml"
     model = f"{root}/models/compact_room73b2.pt"

@@ -93,7 +93,7 @@ def test_the_camera_namespace_comes_from_the_robot_profile(tmp_path, launch_file
 
 
 @pytest.mark.skipif(shutil.which("rospack") is None, reason="needs the ROS tools (./setup.sh)")
-def test_the_round_launch_vets_labels_holds_out_places_and_averages_as_closed_loop_round_does():
+def test_the_round_launch_vets_labels_holds_out_places_averages_and_fine_tunes_as_closed_loop_round_does():
     # roslaunch needs literal defaults: they must be the ones RoundOptions owns, or the launch and the
     # command run different rounds
     from roslaunch.config import load_config_default
@@ -105,3 +105,4 @@ def test_the_round_launch_vets_labels_holds_out_places_and_averages_as_closed_lo
     assert share == RoundOptions.min_label_recall
     assert int(args[args.index("--hold-out-every") + 1]) == RoundOptions.hold_out_every
     assert float(args[args.index("--average-decay") + 1]) == RoundOptions.average_decay
+    assert int(args[args.index("--fine-tunes") + 1]) == RoundOptions.fine_tunes

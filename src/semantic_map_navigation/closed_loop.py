@@ -20,11 +20,13 @@ from .dataset.writer import DatasetError, DatasetWriter, read_dataset, world_dig
 from .robot_profile import load_profile
 from .segmentation.calibration import calibrate_checkpoint
 from .segmentation.checkpoint import load_checkpoint
-from .segmentation.data import load_frames, split
+from .segmentation.data import MEAN_BGR, STD_BGR, load_frames, split
 from .segmentation.inference import Segmenter
 from .segmentation.held_out_places import PlaceCheck, camera_positions, frame_places, held_out_mask, held_out_mean_iu
 from .segmentation.label_vetting import doubted_classes, label_recall, without_classes
-from .segmentation.train import Trainer, TrainOptions
+from .segmentation.inputs import normalisation
+from .segmentation.train import Trainer, TrainOptions, device_for, evaluate
+from .segmentation.weight_soup import save_average
 from .sim.simulator import SimConfig
 from .world import load_world
 
@@ -70,6 +72,10 @@ class RoundOptions:
     # Above 0: each fine-tune keeps the moving average of its weights at this decay per iteration
     # (TrainOptions.average_decay) rather than its last step's network.
     average_decay: float = 0.0
+    # Above 1: each fine-tune (the held-out check's too) runs this many times, with seeds seed,
+    # seed + 1, ..., on the same split, and the next model is the uniform average of their weights
+    # (segmentation/weight_soup), so that a round's figure depends less on one seed's last batches.
+    fine_tunes: int = 1
 
 
 @dataclass
@@ -202,24 +208,49 @@ def check_on_held_out_places(model, state, frames, new, held, places, class_name
 def _train(model, state, frames, new, training_dir, options):
     """(train frames, validation frames, best validation mean IU) of a fine-tune of `model` on
     `frames`, the names in `new` (this round's) drawn options.new_share of each batch; its best.pt
-    is in `training_dir`."""
+    is in `training_dir`.  With options.fine_tunes above 1, the members' runs are in
+    `training_dir`/fine_tune_<i> and best.pt is the average of their best.pt, validated alike."""
     train_frames, val_frames = split(frames, options.validation_share, options.seed)
     if not train_frames or not val_frames:
         raise RoundError(f"{len(frames)} frame(s) are too few to fine-tune on (training and validation need one each)")
     os.makedirs(training_dir, exist_ok=True)
-    training = TrainOptions(model=state["model_name"], iterations=options.iterations, interval=options.interval,
-                            batch_size=options.batch_size, lr=options.lr, seed=options.seed, fine_tune=model,
-                            input_kind=state["input_kind"], average_decay=options.average_decay,
-                            scale=tuple(state.get("training", {}).get("scale", (1.0, 1.0))))
     weights = None
     is_new = np.array([frame[0] in new for frame in train_frames])
     if options.new_share is not None and 0 < is_new.sum() < len(train_frames):
         weights = np.where(is_new, options.new_share / is_new.sum(), (1.0 - options.new_share) / (~is_new).sum())
+    if options.fine_tunes == 1:
+        best = _run_trainer(model, state, train_frames, val_frames, weights, training_dir, options.seed, options)
+        return len(train_frames), len(val_frames), best
+    members = [os.path.join(training_dir, f"fine_tune_{i}") for i in range(options.fine_tunes)]
+    for i, member in enumerate(members):
+        _run_trainer(model, state, train_frames, val_frames, weights, member, options.seed + i, options)
+    best = validated_average([os.path.join(member, "best.pt") for member in members], val_frames, state,
+                             os.path.join(training_dir, "best.pt"))
+    return len(train_frames), len(val_frames), best
+
+
+def _run_trainer(model, state, train_frames, val_frames, weights, training_dir, seed, options):
+    """Best validation mean IU of one fine-tune of `model`, seeded `seed`, whose best.pt is in `training_dir`."""
+    os.makedirs(training_dir, exist_ok=True)
+    training = TrainOptions(model=state["model_name"], iterations=options.iterations, interval=options.interval,
+                            batch_size=options.batch_size, lr=options.lr, seed=seed, fine_tune=model,
+                            input_kind=state["input_kind"], average_decay=options.average_decay,
+                            scale=tuple(state.get("training", {}).get("scale", (1.0, 1.0))))
     best = Trainer(training, train_frames, val_frames, state["class_names"], training_dir, progress=False,
                    sample_weights=weights).run()
     if not os.path.exists(os.path.join(training_dir, "best.pt")):
         raise RoundError(f"{training_dir}: the fine-tune wrote no best.pt")
-    return len(train_frames), len(val_frames), best
+    return best
+
+
+def validated_average(member_paths, val_frames, state, output):
+    """Validation mean IU of the average of checkpoints `member_paths`, written to `output`."""
+    save_average(member_paths, output)
+    device = device_for()
+    network, _ = load_checkpoint(output, device=device)
+    mean, std = normalisation(state["input_kind"], MEAN_BGR, STD_BGR)
+    _, scores = evaluate(network, val_frames, len(state["class_names"]), device, mean=mean, std=std)
+    return float(scores[2])
 
 
 def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_model, options=None, frames_dir=None):
