@@ -128,6 +128,7 @@ def run_robot(job):
                                                  else args.min_label_recall),
                                hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
                                                else args.hold_out_every),
+                               hold_out_tolerance=args.hold_out_tolerance,
                                acquisition=AcquisitionOptions(duration=args.duration, seed=k))
         next_model = os.path.join(round_dir, "next.pt")
         try:
@@ -247,7 +248,7 @@ def plot(results, path):
 
 
 def main():
-    from semantic_map_navigation.arguments import average_decay, cli, positive_int
+    from semantic_map_navigation.arguments import average_decay, cli, positive_int, unit_interval
     from semantic_map_navigation.closed_loop import RoundOptions
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("-o", "--output", required=True)
@@ -266,6 +267,8 @@ def main():
     parser.add_argument("--hold-out-every", type=int,
                         help="judge each round's fine-tune without every N-th place's frames on them first and keep the "
                              "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")
+    parser.add_argument("--hold-out-tolerance", type=cli(unit_interval), default=RoundOptions.hold_out_tolerance,
+                        help="keep a fine-tune that loses up to this mean IU on the held-out places (0: it must gain)")
     parser.add_argument("--average-decay", type=cli(average_decay), default=RoundOptions.average_decay,
                         help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
     parser.add_argument("--fine-tunes", type=cli(positive_int), default=RoundOptions.fine_tunes,

@@ -128,7 +128,7 @@ def test_a_fine_tune_that_loses_on_the_held_out_places_leaves_the_round_with_the
     report = run_round(world, world, "pr2", model, [], str(tmp_path / "round"), str(tmp_path / "next.pt"), options)
     assert report.check.places >= 2 and 0 < report.check.held_out < report.acquisition.kept
     assert report.check.mean_iu_after < report.check.mean_iu_before
-    assert report.kept_model and not report.check.gained
+    assert report.kept_model and not report.check.passed
     assert (tmp_path / "next.pt").read_bytes() == open(model, "rb").read(), "the next model is the current one"
     assert not (tmp_path / "round" / "training" / "best.pt").exists(), "no fine-tune on every frame followed"
 
@@ -146,7 +146,7 @@ def test_a_fine_tune_that_gains_on_the_held_out_places_is_followed_by_one_on_eve
     monkeypatch.setattr(closed_loop, "held_out_mean_iu", lambda segmenter, frames, count: next(graded))
     report = run_round(world, world, "pr2", f"{root}/models/compact_room73b2.pt", [], str(tmp_path / "round"),
                        str(tmp_path / "next.pt"), few_frames(60.0, iterations=1, hold_out_every=2))
-    assert report.check.gained and not report.kept_model
+    assert report.check.passed and not report.kept_model
     without_held, every_frame = trained_on
     assert len(every_frame) == report.acquisition.kept
     assert len(every_frame - without_held) == report.check.held_out > 0, "the check trained without the held-out frames"

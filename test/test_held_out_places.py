@@ -28,10 +28,17 @@ def test_nothing_is_held_out_from_one_place_or_when_off():
 
 
 def test_the_fine_tune_is_kept_only_when_it_gains_on_the_held_out_places():
-    assert PlaceCheck(5, 40, 0.70, 0.71).gained
-    assert not PlaceCheck(5, 40, 0.70, 0.70).gained, "no gain keeps the model before"
-    assert not PlaceCheck(5, 40, 0.70, 0.61).gained
+    assert PlaceCheck(5, 40, 0.70, 0.71).passed
+    assert not PlaceCheck(5, 40, 0.70, 0.70).passed, "no gain keeps the model before"
+    assert not PlaceCheck(5, 40, 0.70, 0.61).passed
     assert "keeps the model it started from" in PlaceCheck(5, 40, 0.70, 0.61).line()
+
+
+def test_a_tolerance_keeps_a_fine_tune_that_loses_less_than_it_on_the_held_out_places():
+    assert PlaceCheck(4, 16, 0.890, 0.882, tolerance=0.03).passed, "a loss of 0.008 within 0.03"
+    assert not PlaceCheck(4, 16, 0.791, 0.718, tolerance=0.03).passed, "a loss of 0.073 is not"
+    assert "a loss of up to 0.030 allowed" in PlaceCheck(4, 16, 0.890, 0.882, tolerance=0.03).line()
+    assert not PlaceCheck(3, 1, float("nan"), float("nan"), tolerance=0.03).passed, "nothing graded keeps the model"
 
 
 class Echo:
@@ -68,8 +75,8 @@ def test_held_out_frames_with_nothing_labelled_judge_nothing_and_keep_the_model(
     ignored = np.full((2, 3), 255, dtype=np.uint8)
     score = held_out_mean_iu(Echo(np.zeros((2, 3), dtype=np.int64)), [("a/1", None, ignored)], 3)
     assert np.isnan(score)
-    assert not PlaceCheck(3, 1, score, score).gained
-    assert not PlaceCheck(3, 1, 0.5, score).gained
+    assert not PlaceCheck(3, 1, score, score).passed
+    assert not PlaceCheck(3, 1, 0.5, score).passed
 
 
 def test_a_frame_without_a_camera_pose_is_named(tmp_path):

@@ -104,5 +104,6 @@ def test_the_round_launch_vets_labels_holds_out_places_averages_and_fine_tunes_a
     share = float(args[args.index("--min-label-recall") + 1])
     assert share == RoundOptions.min_label_recall
     assert int(args[args.index("--hold-out-every") + 1]) == RoundOptions.hold_out_every
+    assert float(args[args.index("--hold-out-tolerance") + 1]) == RoundOptions.hold_out_tolerance
     assert float(args[args.index("--average-decay") + 1]) == RoundOptions.average_decay
     assert int(args[args.index("--fine-tunes") + 1]) == RoundOptions.fine_tunes

@@ -69,6 +69,8 @@ class RoundOptions:
     # Frames belong to one place when their cameras are within place_radius m of its first frame.
     hold_out_every: int = 3
     place_radius: float = 0.6
+    # The held-out mean IU a fine-tune may lose and still be kept (PlaceCheck.tolerance; 0: it must gain).
+    hold_out_tolerance: float = 0.0
     # Above 0: each fine-tune keeps the moving average of its weights at this decay per iteration
     # (TrainOptions.average_decay) rather than its last step's network.
     average_decay: float = 0.0
@@ -104,8 +106,8 @@ class FineTune:
 
     @property
     def kept_model(self):
-        """Whether the next model is the current one: the fine-tune did not gain on the held-out places."""
-        return self.check is not None and not self.check.gained
+        """Whether the next model is the current one: the fine-tune did not pass the held-out places' check."""
+        return self.check is not None and not self.check.passed
 
 
 @dataclass
@@ -186,7 +188,7 @@ def fine_tune(model, datasets, training_dir, next_model, options=None):
             check = check_on_held_out_places(model, state, frames, new, set(np.array(new_frames)[held]),
                                              int(places.max()) + 1, class_names,
                                              os.path.join(training_dir, "held_out_check"), options)
-            if not check.gained:
+            if not check.passed:
                 replace_atomically(next_model, lambda temporary: shutil.copyfile(model, temporary), suffix=".pt")
                 return FineTune(0, 0, float("nan"), vetting, check)
     train, val, best = _train(model, state, frames, new, training_dir, options)
@@ -202,7 +204,7 @@ def check_on_held_out_places(model, state, frames, new, held, places, class_name
     held_frames = [frame for frame in frames if frame[0] in held]
     before, after = (held_out_mean_iu(Segmenter.from_checkpoint(path), held_frames, len(class_names))
                      for path in (model, os.path.join(training_dir, "best.pt")))
-    return PlaceCheck(places, len(held_frames), before, after)
+    return PlaceCheck(places, len(held_frames), before, after, options.hold_out_tolerance)
 
 
 def _train(model, state, frames, new, training_dir, options):

@@ -22,16 +22,24 @@ class PlaceCheck:
     held_out: int  # frames of the held-out places
     mean_iu_before: float  # on the held-out frames' labels, the model the round started from
     mean_iu_after: float  # the same, the model fine-tuned without them
+    # How much the fine-tune may lose there and still be kept (0: it must gain).  Held-out places
+    # the model already segments well leave it nothing to gain: in layout 3944 the humanoid's
+    # fine-tune went 0.890 -> 0.882 on 16 such frames and was refused, though it gained +0.098 by
+    # the truth (models/README.md, "Several fine-tunes averaged").
+    tolerance: float = 0.0
 
     @property
-    def gained(self):
-        return self.mean_iu_after > self.mean_iu_before
+    def passed(self):
+        """Whether the fine-tune is kept: it gains on the held-out frames, or loses no more than the
+        tolerance (never when either figure is NaN: held-out frames with nothing labelled judge nothing)."""
+        return self.mean_iu_after > self.mean_iu_before - self.tolerance
 
     def line(self):
-        verdict = "kept" if self.gained else "not kept: the round keeps the model it started from"
+        verdict = "kept" if self.passed else "not kept: the round keeps the model it started from"
+        allowed = f" (a loss of up to {self.tolerance:.3f} allowed)" if self.tolerance > 0 else ""
         return (f"{self.held_out} frames of {self.places} places held out: mean IU on their labels "
                 f"{self.mean_iu_before:.3f} before, {self.mean_iu_after:.3f} after a fine-tune without them; "
-                f"the fine-tune is {verdict}")
+                f"the fine-tune is {verdict}{allowed}")
 
 
 def camera_positions(directory, names):
