@@ -126,6 +126,7 @@ def run_robot(job):
                                average_decay=args.average_decay, fine_tunes=args.fine_tunes,
                                min_label_recall=(RoundOptions.min_label_recall if args.min_label_recall is None
                                                  else args.min_label_recall),
+                               doubt_probability=args.doubt_probability,
                                hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
                                                else args.hold_out_every),
                                hold_out_tolerance=args.hold_out_tolerance,
@@ -248,7 +249,7 @@ def plot(results, path):
 
 
 def main():
-    from semantic_map_navigation.arguments import average_decay, cli, positive_int, unit_interval
+    from semantic_map_navigation.arguments import average_decay, cli, non_negative_float, positive_int, unit_interval
     from semantic_map_navigation.closed_loop import RoundOptions
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("-o", "--output", required=True)
@@ -264,6 +265,9 @@ def main():
     parser.add_argument("--min-label-recall", type=float,
                         help="ignore a class's labels for a round when the current model calls fewer than this share of "
                              "them by it (0: off; default: RoundOptions's, what closed_loop_round uses)")
+    parser.add_argument("--doubt-probability", type=cli(non_negative_float), default=RoundOptions.doubt_probability,
+                        help="ignore a doubted class also where the model gives it at least this probability "
+                             "(above 1: only where it calls it)")
     parser.add_argument("--hold-out-every", type=int,
                         help="judge each round's fine-tune without every N-th place's frames on them first and keep the "
                              "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")

@@ -7,7 +7,10 @@ with, and one thing changed:
                         label vetting is off, since labels from the truth need no doubting;
   --labels map          its own frames as run (map labels, vetting at RoundOptions's threshold,
                         bench_closed_loop's default); with --seed-offset,
-                        another training seed: how much the seed alone moves the round's figure.
+                        another training seed: how much the seed alone moves the round's figure;
+                        with --doubt-probability, another share of a doubted class ignored
+                        (above 1: only where the model calls it, as vetting did before 0.05),
+                        and with --ignored-only only the rounds whose vetting ignored a class.
 The held-out check is off for the refit (a refit is the fine-tune of a round that goes on); a round
 whose check kept the model is refitted all the same, and marked.  The loop goes on as it ran: round
 k+1 is refitted from round k's recorded next model, on the recorded rounds' map-labelled frames.
@@ -16,7 +19,7 @@ Prints, per round, ground-truth mean IU before the round, after it as run and af
 the round's layout and in the next one, graded as bench_closed_loop.py grades (same frames, seed).
 
 Run: ./with_env.sh python3 bench/bench_round_refit.py -o OUT --model M0 --first-training D/train_*
-     [--labels true-layout|map] [--seed-offset N] [--rounds K]
+     [--labels true-layout|map] [--seed-offset N] [--doubt-probability P [--ignored-only]] [--rounds K]
 (OUT, M0 and the datasets as the bench_closed_loop.py run that recorded OUT was given them)
 """
 import argparse
@@ -53,38 +56,50 @@ def recorded_rounds(out, robot):
 
 def refit_robot(job):
     import torch
-    from semantic_map_navigation.closed_loop import RoundOptions, fine_tune
+    from semantic_map_navigation.closed_loop import RoundOptions
     robot, args = job
     torch.set_num_threads(args.threads)
     out = os.path.join(args.output, robot)
     variant = f"refit_{args.labels}_seed{args.seed_offset:+d}"
     if args.average_decay:
         variant += f"_average{args.average_decay:g}"
+    if args.doubt_probability != RoundOptions.doubt_probability:
+        variant += f"_doubt{args.doubt_probability:g}"
     work = os.path.join(out, variant)
     os.makedirs(work, exist_ok=True)
-    truth = args.labels == "true-layout"
     model, datasets, rows = str(args.model), list(args.first_training), []
     for row in recorded_rounds(args.output, robot)[:args.rounds]:
-        k = row["round"]
-        round_dir = os.path.join(out, f"round_{k}")
-        started = time.perf_counter()
-        # bench_closed_loop's settings for round k (its seed is k - 1), less the check
-        options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k - 1 + args.seed_offset, hold_out_every=0,
-                               average_decay=args.average_decay,
-                               min_label_recall=0 if truth else RoundOptions.min_label_recall)
-        refit = os.path.join(work, f"next_{k}.pt")
-        fine_tune(model, datasets + [os.path.join(round_dir, "frames_from_true_layout" if truth else "frames")],
-                  os.path.join(work, f"training_{k}"), refit, options)
-        own = mean_iu(refit, os.path.join(out, f"layout_{row['seed']}.yaml"), robot, args.frames, 7)
-        following = mean_iu(refit, os.path.join(out, f"layout_{row['seed'] + 1}.yaml"), robot, args.frames, 7)
-        rows.append(dict(row, own_refit=own, next_refit=following, refit_wall=time.perf_counter() - started))
-        print(f"  {robot} round {k} (layout {row['seed']}): its layout {row['own_before']:.3f} -> as run "
-              f"{row['own_after']:.3f}, refit {own:.3f}; next layout {row['next_before']:.3f} -> "
-              f"{row['next_after']:.3f}, {following:.3f}; {rows[-1]['refit_wall']:.0f} s", flush=True)
+        round_dir = os.path.join(out, f"round_{row['round']}")
+        if row.get("ignored") or not args.ignored_only:
+            rows.append(refit_round(row, model, datasets, round_dir, work, robot, args))
         # the loop goes on as it ran: from the round's own next model, with its map-labelled frames
-        datasets.append(os.path.join(round_dir, "frames"))
+        datasets = datasets + [os.path.join(round_dir, "frames")]
         model = os.path.join(round_dir, "next.pt")
     return robot, rows
+
+
+def refit_round(row, model, datasets, round_dir, work, robot, args):
+    """The recorded round `row` fine-tuned again from `model` on `datasets` plus its own frames:
+    the row with own_refit, next_refit and refit_wall added."""
+    from semantic_map_navigation.closed_loop import RoundOptions, fine_tune
+    k = row["round"]
+    started = time.perf_counter()
+    truth = args.labels == "true-layout"
+    # bench_closed_loop's settings for round k (its seed is k - 1), less the check
+    options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k - 1 + args.seed_offset, hold_out_every=0,
+                           average_decay=args.average_decay, doubt_probability=args.doubt_probability,
+                           min_label_recall=0 if truth else RoundOptions.min_label_recall)
+    refit = os.path.join(work, f"next_{k}.pt")
+    fine_tune(model, datasets + [os.path.join(round_dir, "frames_from_true_layout" if truth else "frames")],
+              os.path.join(work, f"training_{k}"), refit, options)
+    out = os.path.dirname(round_dir)
+    own = mean_iu(refit, os.path.join(out, f"layout_{row['seed']}.yaml"), robot, args.frames, 7)
+    following = mean_iu(refit, os.path.join(out, f"layout_{row['seed'] + 1}.yaml"), robot, args.frames, 7)
+    refitted = dict(row, own_refit=own, next_refit=following, refit_wall=time.perf_counter() - started)
+    print(f"  {robot} round {k} (layout {row['seed']}): its layout {row['own_before']:.3f} -> as run "
+          f"{row['own_after']:.3f}, refit {own:.3f}; next layout {row['next_before']:.3f} -> "
+          f"{row['next_after']:.3f}, {following:.3f}; {refitted['refit_wall']:.0f} s", flush=True)
+    return refitted
 
 
 def table_lines(results):
@@ -109,7 +124,7 @@ def mean_difference(rows, layout):
 
 
 def main():
-    from semantic_map_navigation.arguments import average_decay, cli
+    from semantic_map_navigation.arguments import average_decay, cli, non_negative_float
     from semantic_map_navigation.closed_loop import RoundOptions
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("-o", "--output", required=True, help="a bench_closed_loop.py output directory")
@@ -124,6 +139,11 @@ def main():
                         help="the round's own frames labelled from the true layout, or from the map as run")
     parser.add_argument("--seed-offset", type=int, default=0, help="added to each round's training seed")
     parser.add_argument("--rounds", type=int, help="refit only the first ROUNDS recorded rounds (default: all)")
+    parser.add_argument("--doubt-probability", type=cli(non_negative_float), default=RoundOptions.doubt_probability,
+                        help="with --labels map: ignore a doubted class also where the model gives it at least this "
+                             "probability (above 1: only where it calls it)")
+    parser.add_argument("--ignored-only", action="store_true",
+                        help="refit only the rounds whose vetting ignored a class (those --doubt-probability changes)")
     parser.add_argument("--average-decay", type=cli(average_decay), default=RoundOptions.average_decay,
                         help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per robot")
@@ -136,8 +156,12 @@ def main():
     # every file is checked before any fine-tune starts
     if args.rounds is not None and args.rounds < 1:
         parser.error(f"--rounds: {args.rounds}: at least 1")
-    if not sum(len(recorded_rounds(args.output, robot)) for robot in args.robots):
-        sys.exit(f"{args.output}: no recorded round to refit")
+    if args.ignored_only and args.labels != "map":
+        parser.error("--ignored-only: with --labels map (labels from the true layout are not vetted)")
+    refitted = [row for robot in args.robots for row in recorded_rounds(args.output, robot)[:args.rounds]
+                if row.get("ignored") or not args.ignored_only]
+    if not refitted:
+        sys.exit(f"{args.output}: no recorded round to refit{' whose vetting ignored a class' if args.ignored_only else ''}")
     started = time.perf_counter()
     with Pool(len(args.robots)) as pool:
         results = pool.map(refit_robot, [(robot, args) for robot in args.robots], chunksize=1)
@@ -145,6 +169,8 @@ def main():
     for line in table_lines(results):
         print(line)
     for robot, rows in results:
+        if not rows:
+            continue
         print(f"{robot}: mean gain in its layout {mean_gain(rows, 'own_after', 'own_before'):+.3f} as run, "
               f"{mean_gain(rows, 'own_refit', 'own_before'):+.3f} refitted; in the next "
               f"{mean_gain(rows, 'next_after', 'next_before'):+.3f} and {mean_gain(rows, 'next_refit', 'next_before'):+.3f}; "

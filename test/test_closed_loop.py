@@ -170,6 +170,11 @@ def test_a_failed_write_keeps_the_earlier_next_model(tmp_path, root, monkeypatch
     assert sorted(p.name for p in tmp_path.iterdir()) == ["next.pt", "round"], "no temporary file is left behind"
 
 
+def test_a_round_without_a_fine_tune_is_refused_when_its_options_are_made():
+    with pytest.raises(RoundError, match="fine_tunes: 0: a round needs at least one fine-tune"):
+        RoundOptions(fine_tunes=0)
+
+
 def test_a_round_never_mixes_its_frames_into_an_earlier_acquisition(tmp_path, root):
     world = f"{root}/worlds/room73b2.yaml"
     (tmp_path / "round" / "frames").mkdir(parents=True)

@@ -103,6 +103,7 @@ def test_the_round_launch_vets_labels_holds_out_places_averages_and_fine_tunes_a
     args = next(node.args for node in config.nodes if node.type == "closed_loop_round").split()
     share = float(args[args.index("--min-label-recall") + 1])
     assert share == RoundOptions.min_label_recall
+    assert float(args[args.index("--doubt-probability") + 1]) == RoundOptions.doubt_probability
     assert int(args[args.index("--hold-out-every") + 1]) == RoundOptions.hold_out_every
     assert float(args[args.index("--hold-out-tolerance") + 1]) == RoundOptions.hold_out_tolerance
     assert float(args[args.index("--average-decay") + 1]) == RoundOptions.average_decay

@@ -63,6 +63,12 @@ class RoundOptions:
     # by it (models/README.md, "label vetting").  0.45 lost to it on five more: it also ignored a
     # door whose labels were two-thirds right, and the rest of the door then taught background.
     min_label_recall: float = 0.1
+    # A doubted class is ignored where the current model calls it and where it gives the class at
+    # least this probability (label_vetting.doubted_pixels; above 1: only where it calls it).  0.05
+    # was read off five rounds that ignored the drawer: where the model called it, 68-100 % of the
+    # real drawer was ignored and the rest taught background; at 0.05, 98-100 %, at the cost of
+    # 0.4-1.7 % of the background (models/README.md, "label vetting").
+    doubt_probability: float = 0.05
     # Above 0: the frames of every this-many-th place of the round (held_out_places) are held out, a
     # fine-tune without them is judged on them against the current model, and the round keeps the
     # current model unless that fine-tune gains there; otherwise the fine-tune on every frame runs.
@@ -78,6 +84,10 @@ class RoundOptions:
     # seed + 1, ..., on the same split, and the next model is the uniform average of their weights
     # (segmentation/weight_soup), so that a round's figure depends less on one seed's last batches.
     fine_tunes: int = 1
+
+    def __post_init__(self):
+        if self.fine_tunes < 1:
+            raise RoundError(f"fine_tunes: {self.fine_tunes}: a round needs at least one fine-tune")
 
 
 @dataclass
@@ -149,16 +159,17 @@ def refined_map(saved_map, layout, robot, work_dir, options=None):
     return current, report
 
 
-def vet_labels(model, frames, new, class_names, min_recall):
+def vet_labels(model, frames, new, class_names, min_recall, min_probability):
     """(frames, LabelVetting): the frames named in `new` (this round's) with the labels of doubted
-    classes ignored (segmentation/label_vetting), judged by checkpoint `model`'s predictions."""
+    classes ignored (segmentation/label_vetting), judged by checkpoint `model`'s probabilities."""
     segmenter = Segmenter.from_checkpoint(model)
-    predicted = {name: segmenter.predict_network_image(image) for name, image, _ in frames if name in new}
-    recall = label_recall(((labels, predicted[name]) for name, _, labels in frames if name in new), len(class_names))
+    probabilities = {name: segmenter.network_probabilities(image) for name, image, _ in frames if name in new}
+    recall = label_recall(((labels, Segmenter.labels_of(probabilities[name])) for name, _, labels in frames if name in new),
+                          len(class_names))
     doubted = doubted_classes(recall, min_recall)
     if doubted:
-        frames = [(name, image, without_classes(labels, predicted[name], doubted) if name in new else labels)
-                  for name, image, labels in frames]
+        frames = [(name, image, without_classes(labels, probabilities[name], doubted, min_probability)
+                   if name in new else labels) for name, image, labels in frames]
     return frames, LabelVetting([float(share) for share in recall], [class_names[c] for c in doubted])
 
 
@@ -179,7 +190,8 @@ def fine_tune(model, datasets, training_dir, next_model, options=None):
         raise RoundError(f"{model}: trained for classes {state['class_names']}, the frames have {list(class_names)}")
     vetting = None
     if options.min_label_recall > 0:
-        frames, vetting = vet_labels(model, frames, new, class_names, options.min_label_recall)
+        frames, vetting = vet_labels(model, frames, new, class_names, options.min_label_recall,
+                                     options.doubt_probability)
     check = None
     if options.hold_out_every > 0:
         places = frame_places(camera_positions(datasets[-1], new_names), options.place_radius)

@@ -6,7 +6,9 @@ never looked for keeps its old place in that map, and its labels then mark whate
 was trained on other layouts and calls hardly any of those pixels by the object's class, while it
 finds most of a class whose map is right.  Such a class is doubted: for the round, its labels and
 the pixels the model gives it are ignored, so the round teaches the model neither the map's
-mistake nor that the real object is background."""
+mistake nor that the real object is background.  The pixels the model gives it are those it calls
+by the class and those to which it gives the class some probability: the real object's edges and
+the parts the model misses mostly get a little (models/README.md, "label vetting")."""
 import numpy as np
 
 from ..dataset.labeller import IGNORE
@@ -32,9 +34,16 @@ def doubted_classes(recall, min_recall, background=0):
             if c != background and not np.isnan(share) and share < min_recall]
 
 
-def without_classes(labels, predicted, classes):
-    """A copy of `labels` with IGNORE wherever the label or the prediction is one of `classes`."""
+def doubted_pixels(probabilities, classes, min_probability):
+    """(H, W) bool of an (H, W, classes) softmax: where the model calls one of `classes`, or gives
+    one of them at least `min_probability` (above 1: only where it calls one)."""
+    called = np.isin(probabilities.argmax(axis=-1), classes)
+    return called | (probabilities[..., list(classes)] >= min_probability).any(axis=-1)
+
+
+def without_classes(labels, probabilities, classes, min_probability):
+    """A copy of `labels` with IGNORE wherever the label is one of `classes` or doubted_pixels()."""
     kept = labels.copy()
     if classes:
-        kept[np.isin(labels, classes) | np.isin(predicted, classes)] = IGNORE
+        kept[np.isin(labels, classes) | doubted_pixels(probabilities, classes, min_probability)] = IGNORE
     return kept
