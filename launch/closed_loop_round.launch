@@ -23,7 +23,7 @@
   <arg name="min_label_recall" default="0.1" doc="ignore a class's labels for the round when the current model calls fewer than this share of them by it (0: off; closed_loop_round's default)"/>
   <arg name="doubt_probability" default="0.05" doc="ignore a doubted class also where the current model gives it at least this probability (above 1: only where it calls it; closed_loop_round's default)"/>
   <arg name="hold_out_every" default="3" doc="judge a fine-tune without every this-many-th place's frames on them, and keep the current model unless it gains there (0: off; closed_loop_round's default)"/>
-  <arg name="hold_out_tolerance" default="0" doc="keep a fine-tune that loses up to this mean IU on the held-out places (0: it must gain there; closed_loop_round's default)"/>
+  <arg name="hold_out_tolerance" default="0.03" doc="keep a fine-tune that loses up to this mean IU on the held-out places (0: it must gain there; closed_loop_round's default)"/>
   <arg name="average_decay" default="0" doc="keep each fine-tune's moving average of the weights at this decay per iteration (0: off; closed_loop_round's default)"/>
   <arg name="fine_tunes" default="1" doc="run each fine-tune this many times with successive seeds and average their weights into the next model (closed_loop_round's default)"/>
 

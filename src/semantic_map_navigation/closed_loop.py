@@ -76,7 +76,11 @@ class RoundOptions:
     hold_out_every: int = 3
     place_radius: float = 0.6
     # The held-out mean IU a fine-tune may lose and still be kept (PlaceCheck.tolerance; 0: it must gain).
-    hold_out_tolerance: float = 0.0
+    # 0.03 was read off four refusals (layouts 3929-3944): it keeps the two of the worst maps.  On the
+    # four refusals of fresh rounds since (3946-3950), all within 0.03, the refused fine-tunes gained
+    # +0.013 on average by the truth in the round's layout (+0.079, +0.054; -0.021, -0.062 where the
+    # map was worst) and +0.036 in the next (models/README.md, "the check's refusals").
+    hold_out_tolerance: float = 0.03
     # Above 0: each fine-tune keeps the moving average of its weights at this decay per iteration
     # (TrainOptions.average_decay) rather than its last step's network.
     average_decay: float = 0.0
