@@ -126,7 +126,7 @@ def run_robot(job):
                                average_decay=args.average_decay, fine_tunes=args.fine_tunes,
                                min_label_recall=(RoundOptions.min_label_recall if args.min_label_recall is None
                                                  else args.min_label_recall),
-                               doubt_probability=args.doubt_probability,
+                               doubt_probability=args.doubt_probability, min_map_agreement=args.min_map_agreement,
                                hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
                                                else args.hold_out_every),
                                hold_out_tolerance=args.hold_out_tolerance,
@@ -152,6 +152,7 @@ def run_robot(job):
                          wall=time.perf_counter() - started,
                          ignored=report.vetting.ignored if report.vetting else [],
                          label_recall=report.vetting.recall if report.vetting else [],
+                         map_agreement=report.vetting.agreement if report.vetting else None,
                          held_out=vars(report.check) if report.check else None, kept_model=report.kept_model,
                          **members, **iu))
         print(f"  {robot} round {k + 1} (layout {seed}): mean IU {iu['own_before']:.3f} -> {iu['own_after']:.3f}, "
@@ -163,8 +164,7 @@ def run_robot(job):
         print(f"    map labels' IoU against the truth, per class: {per_class_line(map_quality[2])}", flush=True)
         if report.vetting is not None:
             # beside the IoU above, what a threshold on the recall would have kept or ignored
-            print(f"    label vetting: the model before calls {per_class_line(report.vetting.recall)} of each class's map "
-                  f"labels by it; ignored for the round: {', '.join(report.vetting.ignored) or 'none'}", flush=True)
+            print(f"    label vetting: {report.vetting.line()}", flush=True)
         if report.check is not None:
             print(f"    held-out places: {report.check.line()}", flush=True)
         if members:
@@ -268,6 +268,9 @@ def main():
     parser.add_argument("--doubt-probability", type=cli(non_negative_float), default=RoundOptions.doubt_probability,
                         help="ignore a doubted class also where the model gives it at least this probability "
                              "(above 1: only where it calls it)")
+    parser.add_argument("--min-map-agreement", type=cli(unit_interval), default=RoundOptions.min_map_agreement,
+                        help="keep the model when it agrees with the map's labels left after vetting by a mean IU under "
+                             "this (0: off)")
     parser.add_argument("--hold-out-every", type=int,
                         help="judge each round's fine-tune without every N-th place's frames on them first and keep the "
                              "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")

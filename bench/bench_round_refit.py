@@ -85,8 +85,9 @@ def refit_round(row, model, datasets, round_dir, work, robot, args):
     k = row["round"]
     started = time.perf_counter()
     truth = args.labels == "true-layout"
-    # bench_closed_loop's settings for round k (its seed is k - 1), less the check
+    # bench_closed_loop's settings for round k (its seed is k - 1), less the checks that would keep the model
     options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k - 1 + args.seed_offset, hold_out_every=0,
+                           min_map_agreement=0,
                            average_decay=args.average_decay, doubt_probability=args.doubt_probability,
                            min_label_recall=0 if truth else RoundOptions.min_label_recall)
     refit = os.path.join(work, f"next_{k}.pt")

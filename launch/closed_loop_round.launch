@@ -22,6 +22,7 @@
   <arg name="calibrate" default="false" doc="fit the next model's class offsets on the round's frames (calibrate_fcn)"/>
   <arg name="min_label_recall" default="0.1" doc="ignore a class's labels for the round when the current model calls fewer than this share of them by it (0: off; closed_loop_round's default)"/>
   <arg name="doubt_probability" default="0.05" doc="ignore a doubted class also where the current model gives it at least this probability (above 1: only where it calls it; closed_loop_round's default)"/>
+  <arg name="min_map_agreement" default="0.5" doc="keep the current model when it agrees with the map's labels left after vetting by a mean IU under this: the map is wrong as a whole (0: off; closed_loop_round's default)"/>
   <arg name="hold_out_every" default="3" doc="judge a fine-tune without every this-many-th place's frames on them, and keep the current model unless it gains there (0: off; closed_loop_round's default)"/>
   <arg name="hold_out_tolerance" default="0.03" doc="keep a fine-tune that loses up to this mean IU on the held-out places (0: it must gain there; closed_loop_round's default)"/>
   <arg name="average_decay" default="0" doc="keep each fine-tune's moving average of the weights at this decay per iteration (0: off; closed_loop_round's default)"/>
@@ -45,7 +46,7 @@
         args="--map $(arg map) --frames $(arg work)/frames --after-node /moving_around --robot $(arg robot)
               --model $(arg model) --old $(arg old) --work $(arg work) --output $(arg output) --iterations $(arg iterations)
               --calibrate $(arg calibrate) --min-label-recall $(arg min_label_recall)
-              --doubt-probability $(arg doubt_probability)
+              --doubt-probability $(arg doubt_probability) --min-map-agreement $(arg min_map_agreement)
               --hold-out-every $(arg hold_out_every) --hold-out-tolerance $(arg hold_out_tolerance)
               --average-decay $(arg average_decay) --fine-tunes $(arg fine_tunes)"/>
 </launch>

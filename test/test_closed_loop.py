@@ -107,16 +107,24 @@ def test_a_round_ignores_the_labels_of_an_object_the_map_has_where_the_model_see
     for name, saved_map in (("right", layout), ("wrong", wrong_map)):
         acquire_from_map(saved_map, layout, "pr2", str(tmp_path / name), few_frames())
 
-    def round_on(name, min_label_recall):  # frames at their own size: the model sees little in small copies
+    def round_on(name, min_label_recall, min_map_agreement=0.0):
+        # frames at their own size: the model sees little in small copies
         options = RoundOptions(iterations=1, interval=1, batch_size=2, min_label_recall=min_label_recall,
-                               hold_out_every=0)
-        return run_round(layout, layout, "pr2", model, [], str(tmp_path / f"round_{name}_{min_label_recall}"),
-                         str(tmp_path / f"{name}.pt"), options, frames_dir=str(tmp_path / name))
+                               min_map_agreement=min_map_agreement, hold_out_every=0)
+        work = tmp_path / f"round_{name}_{min_label_recall}_{min_map_agreement}"
+        return run_round(layout, layout, "pr2", model, [], str(work), str(tmp_path / f"{name}.pt"), options,
+                         frames_dir=str(tmp_path / name))
     right, wrong = round_on("right", 0.1).vetting, round_on("wrong", 0.1).vetting
     assert right.recall[fridge_id] > 0.3 and "refrigerator" not in right.ignored
     assert wrong.recall[fridge_id] < 0.1, "the model sees no fridge where the wrong map labels one"
     assert "refrigerator" in wrong.ignored
     assert round_on("wrong", 0.0).vetting is None, "without a share the round trains on the labels as made"
+    # the agreement alone vets nothing, and it is lower where the fridge's labels are wrong
+    right_as_made, wrong_as_made = (round_on(name, 0.0, 0.01).vetting for name in ("right", "wrong"))
+    assert right_as_made.ignored == [] and wrong_as_made.ignored == []
+    assert wrong_as_made.agreement < right_as_made.agreement - 0.05
+    # and vetting takes the fridge's wrong labels out of what the agreement judges
+    assert wrong.agreement > wrong_as_made.agreement
 
 
 def test_a_fine_tune_that_loses_on_the_held_out_places_leaves_the_round_with_the_model_it_started_from(tmp_path, root):
@@ -151,6 +159,31 @@ def test_a_fine_tune_that_gains_on_the_held_out_places_is_followed_by_one_on_eve
     assert len(every_frame) == report.acquisition.kept
     assert len(every_frame - without_held) == report.check.held_out > 0, "the check trained without the held-out frames"
     assert report.train_frames + report.val_frames == report.acquisition.kept
+
+
+def test_a_round_keeps_the_model_it_started_from_when_the_map_is_wrong_as_a_whole(tmp_path, root, monkeypatch):
+    import semantic_map_navigation.closed_loop as closed_loop
+    world = f"{root}/worlds/room73b2.yaml"
+    model = f"{root}/models/compact_room73b2.pt"
+    judged = []
+
+    def agreeing_by(share):
+        def agreement(pairs, class_count):
+            judged.append(len(list(pairs)))
+            return share
+        return agreement
+    monkeypatch.setattr(closed_loop, "map_agreement", agreeing_by(0.3))
+    options = few_frames(30.0, iterations=1, min_map_agreement=0.5, hold_out_every=2)
+    report = run_round(world, world, "pr2", model, [], str(tmp_path / "round"), str(tmp_path / "next.pt"), options)
+    assert judged == [report.acquisition.kept], "the agreement is judged on the round's frames"
+    assert report.vetting.agreement == 0.3 and not report.vetting.trusted and report.kept_model
+    assert "wrong as a whole" in report.vetting.line()
+    assert report.check is None and report.train_frames == 0, "neither the check nor a fine-tune ran"
+    assert (tmp_path / "next.pt").read_bytes() == open(model, "rb").read(), "the next model is the current one"
+    monkeypatch.setattr(closed_loop, "map_agreement", agreeing_by(0.6))
+    report = run_round(world, world, "pr2", model, [], str(tmp_path / "round2"), str(tmp_path / "next2.pt"),
+                       few_frames(30.0, iterations=1, min_map_agreement=0.5))
+    assert report.vetting.trusted and not report.kept_model and report.train_frames > 0
 
 
 def test_a_failed_write_keeps_the_earlier_next_model(tmp_path, root, monkeypatch):

@@ -5,7 +5,7 @@ import pytest
 
 from semantic_map_navigation.dataset.labeller import IGNORE
 from semantic_map_navigation.segmentation.label_vetting import (doubted_classes, doubted_pixels, label_recall,
-                                                                without_classes)
+                                                                map_agreement, without_classes)
 
 
 def test_recall_is_the_share_of_each_classs_labelled_pixels_the_model_calls_by_it():
@@ -55,6 +55,18 @@ def test_a_doubted_class_is_ignored_too_where_the_model_gives_it_some_probabilit
         "under the threshold only where the model calls it"
 
 
+def test_the_agreement_is_the_mean_iu_over_the_classes_the_labels_show():
+    labels = np.array([[0, 0, 1, 1], [0, 0, 1, IGNORE]], dtype=np.uint8)
+    predicted = np.array([[0, 2, 1, 1], [0, 0, 0, 2]], dtype=np.int32)
+    # background: 3 right of 4 labelled, 1 more predicted -> 3/5; class 1: 2 right of 3, none more -> 2/3;
+    # class 2, predicted but never labelled, is not judged, and the ignored pixel counts for nothing
+    assert map_agreement([(labels, predicted)], 3) == pytest.approx((3 / 5 + 2 / 3) / 2)
+    assert map_agreement([(labels, labels.astype(np.int32))], 3) == pytest.approx(1.0)
+    assert np.isnan(map_agreement([(np.full((2, 2), IGNORE, np.uint8), np.zeros((2, 2), np.int32))], 3))
+
+
 def test_labels_and_prediction_of_other_sizes_are_refused():
     with pytest.raises(ValueError, match="differ in size"):
         label_recall([(np.zeros((2, 3), np.uint8), np.zeros((3, 2), np.int32))], 2)
+    with pytest.raises(ValueError, match="differ in size"):
+        map_agreement([(np.zeros((2, 3), np.uint8), np.zeros((3, 2), np.int32))], 2)

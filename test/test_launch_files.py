@@ -104,6 +104,7 @@ def test_the_round_launch_vets_labels_holds_out_places_averages_and_fine_tunes_a
     share = float(args[args.index("--min-label-recall") + 1])
     assert share == RoundOptions.min_label_recall
     assert float(args[args.index("--doubt-probability") + 1]) == RoundOptions.doubt_probability
+    assert float(args[args.index("--min-map-agreement") + 1]) == RoundOptions.min_map_agreement
     assert int(args[args.index("--hold-out-every") + 1]) == RoundOptions.hold_out_every
     assert float(args[args.index("--hold-out-tolerance") + 1]) == RoundOptions.hold_out_tolerance
     assert float(args[args.index("--average-decay") + 1]) == RoundOptions.average_decay

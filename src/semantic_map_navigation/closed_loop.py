@@ -23,7 +23,7 @@ from .segmentation.checkpoint import load_checkpoint
 from .segmentation.data import MEAN_BGR, STD_BGR, load_frames, split
 from .segmentation.inference import Segmenter
 from .segmentation.held_out_places import PlaceCheck, camera_positions, frame_places, held_out_mask, held_out_mean_iu
-from .segmentation.label_vetting import doubted_classes, label_recall, without_classes
+from .segmentation.label_vetting import doubted_classes, label_recall, map_agreement, without_classes
 from .segmentation.inputs import normalisation
 from .segmentation.train import Trainer, TrainOptions, device_for, evaluate
 from .segmentation.weight_soup import save_average
@@ -69,6 +69,12 @@ class RoundOptions:
     # real drawer was ignored and the rest taught background; at 0.05, 98-100 %, at the cost of
     # 0.4-1.7 % of the background (models/README.md, "label vetting").
     doubt_probability: float = 0.05
+    # Above 0: the round keeps the current model when it agrees with the map's labels of the round's
+    # frames, those vetting left, by a mean IU under this (label_vetting.map_agreement): the map is
+    # then wrong as a whole, not in one class.  0.5 was set on the 30 rounds recorded in layouts
+    # 3934-3951: 0.42 where the humanoid's map was worst (3948, label IoU 0.452, its fine-tune -0.06
+    # by the truth), 0.67-0.94 in the others (models/README.md, "a map wrong as a whole").
+    min_map_agreement: float = 0.5
     # Above 0: the frames of every this-many-th place of the round (held_out_places) are held out, a
     # fine-tune without them is judged on them against the current model, and the round keeps the
     # current model unless that fine-tune gains there; otherwise the fine-tune on every frame runs.
@@ -105,29 +111,47 @@ class RoundReport:
     labelled_from: str = ""  # the map the frames were labelled from (the saved one, or refined from it)
     refinement: list = field(default_factory=list)  # map_refinement.ObjectRefinement per object, last pass
     calibration: object = None  # calibration.Calibration on the round's frames, when options.calibrate
-    vetting: object = None  # LabelVetting of the round's frames, when options.min_label_recall > 0
+    vetting: object = None  # LabelVetting of the round's frames, when options.min_label_recall or min_map_agreement > 0
     check: object = None  # held_out_places.PlaceCheck, when options.hold_out_every > 0 and two places or more
     kept_model: bool = False  # the next model is the one the round started from (FineTune.kept_model)
 
 
 @dataclass
 class FineTune:
-    train_frames: int  # 0 when the held-out places kept the model
+    train_frames: int  # 0 when the model was kept (an untrusted map, or the held-out places)
     val_frames: int
-    best_val_mean_iu: float  # NaN when the held-out places kept the model
+    best_val_mean_iu: float  # NaN when the model was kept
     vetting: object  # LabelVetting, or None
     check: object  # PlaceCheck, or None
 
     @property
     def kept_model(self):
-        """Whether the next model is the current one: the fine-tune did not pass the held-out places' check."""
-        return self.check is not None and not self.check.passed
+        """Whether the next model is the current one: the map's labels were not trusted, or the
+        fine-tune did not pass the held-out places' check."""
+        untrusted = self.vetting is not None and not self.vetting.trusted
+        return untrusted or (self.check is not None and not self.check.passed)
 
 
 @dataclass
 class LabelVetting:
     recall: list  # per class, the share of its map-labelled pixels the current model calls by it
     ignored: list  # the names of the doubted classes, whose labels the round ignored
+    agreement: float = float("nan")  # label_vetting.map_agreement of the current model with the labels left
+    min_agreement: float = 0.0  # RoundOptions.min_map_agreement
+
+    @property
+    def trusted(self):
+        """Whether the round learns from the map's labels: the current model agrees with them by at
+        least min_agreement (a NaN agreement, nothing labelled, is left to the fine-tune)."""
+        return not self.agreement < self.min_agreement
+
+    def line(self):
+        recall = ", ".join(f"{share:.2f}" for share in self.recall)
+        verdict = "" if self.trusted else (f"; under {self.min_agreement:.2f}: the map is wrong as a whole, "
+                                           "the round keeps the model it started from")
+        return (f"the current model calls {recall} of each class's map labels by it; ignored: "
+                f"{', '.join(self.ignored) or 'none'}; it agrees with the labels left by a mean IU of "
+                f"{self.agreement:.3f}{verdict}")
 
 
 def acquire_from_map(saved_map, layout, robot, frames_dir, options=None):
@@ -163,18 +187,21 @@ def refined_map(saved_map, layout, robot, work_dir, options=None):
     return current, report
 
 
-def vet_labels(model, frames, new, class_names, min_recall, min_probability):
+def vet_labels(model, frames, new, class_names, min_recall, min_probability, min_agreement=0.0):
     """(frames, LabelVetting): the frames named in `new` (this round's) with the labels of doubted
-    classes ignored (segmentation/label_vetting), judged by checkpoint `model`'s probabilities."""
+    classes ignored (segmentation/label_vetting), judged by checkpoint `model`'s probabilities, and
+    how far the model agrees with the labels left."""
     segmenter = Segmenter.from_checkpoint(model)
     probabilities = {name: segmenter.network_probabilities(image) for name, image, _ in frames if name in new}
-    recall = label_recall(((labels, Segmenter.labels_of(probabilities[name])) for name, _, labels in frames if name in new),
-                          len(class_names))
+    predicted = {name: Segmenter.labels_of(shares) for name, shares in probabilities.items()}
+    recall = label_recall(((labels, predicted[name]) for name, _, labels in frames if name in new), len(class_names))
     doubted = doubted_classes(recall, min_recall)
     if doubted:
         frames = [(name, image, without_classes(labels, probabilities[name], doubted, min_probability)
                    if name in new else labels) for name, image, labels in frames]
-    return frames, LabelVetting([float(share) for share in recall], [class_names[c] for c in doubted])
+    agreement = map_agreement(((labels, predicted[name]) for name, _, labels in frames if name in new), len(class_names))
+    return frames, LabelVetting([float(share) for share in recall], [class_names[c] for c in doubted], agreement,
+                                min_agreement)
 
 
 def fine_tune(model, datasets, training_dir, next_model, options=None):
@@ -193,9 +220,12 @@ def fine_tune(model, datasets, training_dir, next_model, options=None):
     if list(class_names) != list(state["class_names"]):
         raise RoundError(f"{model}: trained for classes {state['class_names']}, the frames have {list(class_names)}")
     vetting = None
-    if options.min_label_recall > 0:
+    if options.min_label_recall > 0 or options.min_map_agreement > 0:
         frames, vetting = vet_labels(model, frames, new, class_names, options.min_label_recall,
-                                     options.doubt_probability)
+                                     options.doubt_probability, options.min_map_agreement)
+        if not vetting.trusted:
+            replace_atomically(next_model, lambda temporary: shutil.copyfile(model, temporary), suffix=".pt")
+            return FineTune(0, 0, float("nan"), vetting, None)
     check = None
     if options.hold_out_every > 0:
         places = frame_places(camera_positions(datasets[-1], new_names), options.place_radius)

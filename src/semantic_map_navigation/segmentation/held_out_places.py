@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dataset.writer import frame_pose
-from .metrics import class_iu, confusion_histogram
+from .metrics import confusion_histogram, shown_mean_iu
 
 
 @dataclass
@@ -85,5 +85,4 @@ def held_out_mean_iu(segmenter, frames, class_count):
     histogram = np.zeros((class_count, class_count), dtype=np.int64)
     for _, image, labels in frames:
         histogram += confusion_histogram(labels, segmenter.predict_network_image(image), class_count)
-    shown = histogram.sum(axis=1) > 0
-    return float(np.mean(class_iu(histogram)[shown])) if shown.any() else float("nan")
+    return shown_mean_iu(histogram)

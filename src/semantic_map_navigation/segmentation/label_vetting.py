@@ -8,11 +8,18 @@ finds most of a class whose map is right.  Such a class is doubted: for the roun
 the pixels the model gives it are ignored, so the round teaches the model neither the map's
 mistake nor that the real object is background.  The pixels the model gives it are those it calls
 by the class and those to which it gives the class some probability: the real object's edges and
-the parts the model misses mostly get a little (models/README.md, "label vetting")."""
+the parts the model misses mostly get a little (models/README.md, "label vetting").
+
+A map can also be wrong as a whole: when the task failed, every object can stay where the map had
+it while the furniture stands elsewhere (the humanoid in layout 3948: label IoU 0.452 against the
+truth, each class's labels half right, so no class is doubted).  The model before the round then
+agrees with the labels left after vetting far less than with any map that is mostly right (mean
+IU 0.42 there, 0.67-0.94 in the 29 other rounds recorded), and the round learns nothing from it."""
 import numpy as np
 
 from ..dataset.labeller import IGNORE
 from ..dataset.quality import confusion, scores
+from .metrics import confusion_histogram, shown_mean_iu
 
 
 def label_recall(pairs, class_count):
@@ -25,6 +32,18 @@ def label_recall(pairs, class_count):
         # the labels take the truth's place: IGNORE and values beyond the classes count for nothing
         histogram += confusion(predicted, labels, class_count)
     return scores(histogram)[2]
+
+
+def map_agreement(pairs, class_count):
+    """Mean IU of the model's predictions against the labels, over (labels, predicted) pairs of
+    same-size label images and over the classes the labels show (NaN when they show none; IGNORE
+    counts for nothing): how far the model before a round agrees with the map's labels."""
+    histogram = np.zeros((class_count, class_count), dtype=np.int64)
+    for labels, predicted in pairs:
+        if labels.shape != predicted.shape:
+            raise ValueError(f"labels {labels.shape} and prediction {predicted.shape} differ in size")
+        histogram += confusion_histogram(labels, predicted, class_count)
+    return shown_mean_iu(histogram)
 
 
 def doubted_classes(recall, min_recall, background=0):

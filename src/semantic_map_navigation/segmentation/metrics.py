@@ -19,6 +19,15 @@ def class_iu(histogram):
         return diagonal / (histogram.sum(axis=-1) + histogram.sum(axis=-2) - diagonal)
 
 
+def shown_mean_iu(histogram):
+    """Mean IU of a hist[true, predicted] over the classes the truth shows (NaN when it shows none):
+    a class with no true pixel, out of view or its labels ignored, has nothing to be judged against,
+    where fcn's mean IU counts it as 0 as soon as one pixel is predicted as it."""
+    histogram = np.asarray(histogram)
+    shown = histogram.sum(axis=1) > 0
+    return float(np.mean(class_iu(histogram)[shown])) if shown.any() else float("nan")
+
+
 def label_accuracy_score(histogram):
     """acc, acc_cls, mean_iu, fwavacc exactly as fcn.utils.label_accuracy_score."""
     histogram = np.asarray(histogram, dtype=np.float64)
