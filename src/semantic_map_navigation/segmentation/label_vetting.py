@@ -18,32 +18,32 @@ IU 0.42 there, 0.67-0.94 in the 29 other rounds recorded), and the round learns 
 import numpy as np
 
 from ..dataset.labeller import IGNORE
-from ..dataset.quality import confusion, scores
+from ..dataset.quality import scores
 from .metrics import confusion_histogram, shown_mean_iu
+
+
+def label_histogram(pairs, class_count):
+    """hist[labelled, predicted] over (labels, predicted) pairs of same-size label images; the labels
+    take the truth's place: IGNORE and values beyond the classes count for nothing."""
+    histogram = np.zeros((class_count, class_count), dtype=np.int64)
+    for labels, predicted in pairs:
+        if labels.shape != predicted.shape:
+            raise ValueError(f"labels {labels.shape} and prediction {predicted.shape} differ in size")
+        histogram += confusion_histogram(labels, predicted, class_count)
+    return histogram
 
 
 def label_recall(pairs, class_count):
     """Per class, over (labels, predicted) pairs of same-size label images: the share of the pixels
     labelled with the class that the model calls by it (NaN where no pixel is labelled with it)."""
-    histogram = np.zeros((class_count, class_count), dtype=np.int64)
-    for labels, predicted in pairs:
-        if labels.shape != predicted.shape:
-            raise ValueError(f"labels {labels.shape} and prediction {predicted.shape} differ in size")
-        # the labels take the truth's place: IGNORE and values beyond the classes count for nothing
-        histogram += confusion(predicted, labels, class_count)
-    return scores(histogram)[2]
+    return scores(label_histogram(pairs, class_count))[2]
 
 
 def map_agreement(pairs, class_count):
     """Mean IU of the model's predictions against the labels, over (labels, predicted) pairs of
     same-size label images and over the classes the labels show (NaN when they show none; IGNORE
     counts for nothing): how far the model before a round agrees with the map's labels."""
-    histogram = np.zeros((class_count, class_count), dtype=np.int64)
-    for labels, predicted in pairs:
-        if labels.shape != predicted.shape:
-            raise ValueError(f"labels {labels.shape} and prediction {predicted.shape} differ in size")
-        histogram += confusion_histogram(labels, predicted, class_count)
-    return shown_mean_iu(histogram)
+    return shown_mean_iu(label_histogram(pairs, class_count))
 
 
 def doubted_classes(recall, min_recall, background=0):
