@@ -10,7 +10,9 @@ with, and one thing changed:
                         another training seed: how much the seed alone moves the round's figure;
                         with --doubt-probability, another share of a doubted class ignored
                         (above 1: only where the model calls it, as vetting did before 0.05),
-                        and with --ignored-only only the rounds whose vetting ignored a class.
+                        and with --ignored-only only the rounds whose vetting ignored a class;
+                        with --iterations, --lr or --new-share, the fine-tune itself changed
+                        (the loop's recipe, which its rounds always ran with).
 The held-out check is off for the refit (a refit is the fine-tune of a round that goes on); a round
 whose check kept the model is refitted all the same, and marked.  The loop goes on as it ran: round
 k+1 is refitted from round k's recorded next model, on the recorded rounds' map-labelled frames.
@@ -20,6 +22,7 @@ the round's layout and in the next one, graded as bench_closed_loop.py grades (s
 
 Run: ./with_env.sh python3 bench/bench_round_refit.py -o OUT --model M0 --first-training D/train_*
      [--labels true-layout|map] [--seed-offset N] [--doubt-probability P [--ignored-only]] [--rounds K]
+     [--iterations N] [--lr LR] [--new-share S]  (the fine-tune's own settings, each tried alone)
 (OUT, M0 and the datasets as the bench_closed_loop.py run that recorded OUT was given them)
 """
 import argparse
@@ -65,6 +68,10 @@ def refit_robot(job):
         variant += f"_average{args.average_decay:g}"
     if args.doubt_probability != RoundOptions.doubt_probability:
         variant += f"_doubt{args.doubt_probability:g}"
+    # each setting that differs from the loop's names the variant, so two refits never share a directory
+    for name, tag in (("iterations", "iterations"), ("lr", "lr"), ("new_share", "new_share")):
+        if getattr(args, name) != getattr(RoundOptions, name):
+            variant += f"_{tag}{getattr(args, name):g}"
     work = os.path.join(out, variant)
     os.makedirs(work, exist_ok=True)
     model, datasets, rows = str(args.model), list(args.first_training), []
@@ -86,8 +93,8 @@ def refit_round(row, model, datasets, round_dir, work, robot, args):
     started = time.perf_counter()
     truth = args.labels == "true-layout"
     # bench_closed_loop's settings for round k (its seed is k - 1), less the checks that would keep the model
-    options = RoundOptions(iterations=args.iterations, lr=args.lr, seed=k - 1 + args.seed_offset, hold_out_every=0,
-                           min_map_agreement=0,
+    options = RoundOptions(iterations=args.iterations, lr=args.lr, new_share=args.new_share,
+                           seed=k - 1 + args.seed_offset, hold_out_every=0, min_map_agreement=0,
                            average_decay=args.average_decay, doubt_probability=args.doubt_probability,
                            min_label_recall=0 if truth else RoundOptions.min_label_recall)
     refit = os.path.join(work, f"next_{k}.pt")
@@ -125,7 +132,7 @@ def mean_difference(rows, layout):
 
 
 def main():
-    from semantic_map_navigation.arguments import average_decay, cli, non_negative_float
+    from semantic_map_navigation.arguments import average_decay, cli, non_negative_float, positive_float, positive_int, unit_interval
     from semantic_map_navigation.closed_loop import RoundOptions
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("-o", "--output", required=True, help="a bench_closed_loop.py output directory")
@@ -133,8 +140,12 @@ def main():
     parser.add_argument("--model", required=True, help="the model the recorded run's first round started from")
     parser.add_argument("--first-training", nargs="+", required=True, metavar="DIR",
                         help="the datasets the recorded run was given as --first-training")
-    parser.add_argument("--iterations", type=int, default=1000, help="as the recorded run (its default)")
-    parser.add_argument("--lr", type=float, default=5e-4, help="as the recorded run (its default)")
+    parser.add_argument("--iterations", type=cli(positive_int), default=RoundOptions.iterations,
+                        help="fine-tuning iterations (default: the loop's, as the recorded run)")
+    parser.add_argument("--lr", type=cli(positive_float), default=RoundOptions.lr,
+                        help="fine-tuning learning rate (default: the loop's, as the recorded run)")
+    parser.add_argument("--new-share", type=cli(unit_interval), default=RoundOptions.new_share,
+                        help="share of each batch drawn from the round's own frames (default: the loop's)")
     parser.add_argument("--frames", type=int, default=60, help="frames per mean IU, as the recorded run")
     parser.add_argument("--labels", choices=["true-layout", "map"], default="true-layout",
                         help="the round's own frames labelled from the true layout, or from the map as run")

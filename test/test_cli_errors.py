@@ -217,3 +217,12 @@ def test_bench_round_refit_refuses_a_recorded_round_without_its_frames_before_fi
                             capture_output=True, text=True, timeout=120)
     assert_refused(result, 1, "rounds.json records round 1", "frames_from_true_layout")
     assert not (tmp_path / "run" / "pr2" / "refit_true-layout_seed+0").exists()
+
+
+def test_bench_round_refit_refuses_a_share_of_new_frames_beyond_one(tmp_path):
+    # The share is a probability of a batch's frame coming from the round; above 1 the old frames'
+    # share would be negative and the fine-tune's sampling would fail far into the refit.
+    result = subprocess.run([sys.executable, os.path.join(ROOT, "bench", "bench_round_refit.py"), "-o",
+                             str(tmp_path / "run"), "--model", str(tmp_path / "m0.pt"), "--first-training",
+                             str(tmp_path), "--new-share", "1.5"], capture_output=True, text=True, timeout=120)
+    assert_refused(result, 2, "--new-share", "from 0 to 1")
