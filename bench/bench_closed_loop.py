@@ -90,7 +90,7 @@ def run_robot(job):
     import torch
     from semantic_map_navigation.atomic_file import atomic_open
     from semantic_map_navigation.closed_loop import RoundError, RoundOptions, acquire_from_map, run_round
-    from semantic_map_navigation.coverage import NoWaypoint
+    from semantic_map_navigation.coverage import MovingAroundOptions, NoWaypoint
     from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions
     from semantic_map_navigation.rearrange import rearrange
     from semantic_map_navigation.world import load_world
@@ -130,7 +130,8 @@ def run_robot(job):
                                hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
                                                else args.hold_out_every),
                                hold_out_tolerance=args.hold_out_tolerance,
-                               acquisition=AcquisitionOptions(duration=args.duration, seed=k))
+                               acquisition=AcquisitionOptions(duration=args.duration, seed=k,
+                                                              moving=MovingAroundOptions(grid_step=args.grid_step)))
         next_model = os.path.join(round_dir, "next.pt")
         try:
             report = run_round(saved_map, layout, robot, model, datasets, round_dir, next_model, options)
@@ -249,8 +250,9 @@ def plot(results, path):
 
 
 def main():
-    from semantic_map_navigation.arguments import average_decay, cli, non_negative_float, positive_int, unit_interval
+    from semantic_map_navigation.arguments import average_decay, cli, non_negative_float, positive_float, positive_int, unit_interval
     from semantic_map_navigation.closed_loop import RoundOptions
+    from semantic_map_navigation.coverage import MovingAroundOptions
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("-o", "--output", required=True)
     parser.add_argument("--first-seed", type=int, default=3100)
@@ -258,6 +260,8 @@ def main():
     parser.add_argument("--robots", nargs="+", default=["pr2", "hrp2"])
     parser.add_argument("--model", default=str(ROOT / "models" / "compact_room73b2.pt"))
     parser.add_argument("--duration", type=float, default=300.0, help="sim seconds of acquisition per round")
+    parser.add_argument("--grid-step", type=cli(positive_float), default=MovingAroundOptions.grid_step,
+                        help="metres between the round's moving-around waypoints")
     parser.add_argument("--iterations", type=int, default=1000, help="fine-tuning iterations per round")
     parser.add_argument("--lr", type=float, default=5e-4)
     parser.add_argument("--frames", type=int, default=60, help="frames per mean IU")
@@ -296,7 +300,7 @@ def main():
         results = pool.map(run_robot, [(robot, args, old) for robot in args.robots], chunksize=1)
     print(f"\n{args.rounds} rounds per robot in {time.perf_counter() - started:.0f} s wall; layouts "
           f"{args.first_seed}-{args.first_seed + args.rounds - 1} (+{args.first_seed + args.rounds} not yet visited); "
-          f"{args.iterations} fine-tuning iterations, {args.duration:.0f} s acquisition per round\n")
+          f"{args.iterations} fine-tuning iterations, {args.duration:.0f} s acquisition per round on a {args.grid_step:g} m lattice\n")
     for line in table_lines(results):
         print(line)
     for robot, rows in results:
