@@ -262,8 +262,9 @@ def main():
     parser.add_argument("--duration", type=float, default=300.0, help="sim seconds of acquisition per round")
     parser.add_argument("--grid-step", type=cli(positive_float), default=MovingAroundOptions.grid_step,
                         help="metres between the round's moving-around waypoints")
-    parser.add_argument("--iterations", type=int, default=1000, help="fine-tuning iterations per round")
-    parser.add_argument("--lr", type=float, default=5e-4)
+    parser.add_argument("--iterations", type=cli(positive_int), default=RoundOptions.iterations,
+                        help="fine-tuning iterations per round")
+    parser.add_argument("--lr", type=cli(positive_float), default=RoundOptions.lr)
     parser.add_argument("--frames", type=int, default=60, help="frames per mean IU")
     parser.add_argument("--calibrate", action="store_true", help="fit each next model's class offsets on its round's frames")
     parser.add_argument("--min-label-recall", type=float,

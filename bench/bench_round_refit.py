@@ -69,9 +69,9 @@ def refit_robot(job):
     if args.doubt_probability != RoundOptions.doubt_probability:
         variant += f"_doubt{args.doubt_probability:g}"
     # each setting that differs from the loop's names the variant, so two refits never share a directory
-    for name, tag in (("iterations", "iterations"), ("lr", "lr"), ("new_share", "new_share")):
+    for name in ("iterations", "lr", "new_share"):
         if getattr(args, name) != getattr(RoundOptions, name):
-            variant += f"_{tag}{getattr(args, name):g}"
+            variant += f"_{name}{getattr(args, name):g}"
     work = os.path.join(out, variant)
     os.makedirs(work, exist_ok=True)
     model, datasets, rows = str(args.model), list(args.first_training), []
