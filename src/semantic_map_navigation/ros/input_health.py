@@ -39,6 +39,10 @@ class InputHealth:
                 callback(*msgs)
             except InputRejected as rejected:
                 self.drop(rejected.topic or topics[0], rejected.reason, rejected.detail)
+            except rospy.ROSInterruptException:
+                # ROS shut down while the callback waited (a TF lookup sleeps in sim time): the
+                # frame goes with the node; neither a bad message nor a fault.
+                rospy.logdebug("%s: a frame abandoned at shutdown", self.name)
             except Exception as error:  # any other fault is a bug: counted, logged with its trace, survived
                 if self.drop(topics[0], "internal_error", f"{type(error).__name__}: {error}"):
                     rospy.logerr("%s: %s", self.name, traceback.format_exc())
