@@ -67,6 +67,7 @@
     <param if="$(eval arg('rule') != '')" name="rule" value="$(arg rule)"/>
     <param name="record_ground_truth" value="$(arg record_ground_truth)"/>
     <param name="correct_pose" value="$(arg correct_pose)"/>
+    <param name="robot" value="$(arg robot)"/>
   </node>
 
   <node if="$(arg moving_around)" name="moving_around" pkg="semantic_map_navigation" type="moving_around"

@@ -184,6 +184,13 @@ def test_bag_to_dataset_keeping_no_frame_fails_with_the_tally_and_leaves_no_data
     assert not (tmp_path / "ds").exists()
 
 
+def test_bag_to_dataset_refuses_a_drifting_tf_without_the_pose_correction(tmp_path):
+    write_bag(tmp_path / "small.bag")
+    result = run("bag_to_dataset", tmp_path / "small.bag", tmp_path / "ds", "--world", WORLD, "--tf-drifts")
+    assert_refused(result, 2, "--tf-drifts", "--correct-pose")
+    assert not (tmp_path / "ds").exists()
+
+
 def test_an_unindexed_bag_suggests_rosbag_reindex(tmp_path):
     bag = write_bag(tmp_path / "recording.bag", keep_open=True)
     shutil.copy(tmp_path / "recording.bag", tmp_path / "cut.bag")  # as a recording killed before its index

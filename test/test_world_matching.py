@@ -116,6 +116,23 @@ def test_the_correction_is_kept_from_frame_to_frame_and_a_jump_is_refused(room):
     assert correction.counts["refused"] >= 1
 
 
+@pytest.mark.parametrize("carry_over", [True, False])
+def test_a_localised_belief_is_matched_from_its_own_pose_in_every_frame(room, carry_over):
+    _, truth = camera_at("pr2", 1.3, 2.3, np.radians(140.0))
+    correction = PoseCorrection(WorldMatcher(room), carry_over=carry_over)
+    believed = drifted(truth, 0.1, -0.08, 1.5)
+    assert correction.update(frame_points(room, "pr2", truth), believed) is not None
+    assert np.hypot(*planar_error(correction.corrected(believed), truth)[:2]) < 0.02
+    # The next frame sees nothing to match, at a belief that is right.
+    _, elsewhere = camera_at("pr2", 3.0, 1.0, 0.0)
+    assert correction.update(np.full((240, 320, 3), np.nan, dtype=np.float32), elsewhere) is None
+    x, y, _ = planar_error(correction.corrected(elsewhere), elsewhere)
+    if carry_over:  # a drifting belief keeps the correction it had
+        assert np.hypot(x, y) > 0.05
+    else:  # a localised one is taken as it is
+        np.testing.assert_allclose(correction.correction, np.eye(3))
+
+
 def test_the_humanoid_labels_its_frames_where_the_objects_are_when_its_pose_is_corrected(tmp_path, root):
     """The humanoid walks on odometry alone; labelled at its drifting belief, its frames' labels
     slide off the objects.  Matched to the world, they stay on them (graded against the truth)."""

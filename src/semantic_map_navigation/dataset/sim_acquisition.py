@@ -162,7 +162,9 @@ def acquire_in_sim(real_world, annotated_world, profile, writer, options=None, s
         gain, tint = randomised_light(rng, options.appearance)
         sim_config = replace(sim_config, light_gain=gain, light_tint=tint)
     sim = Simulator(real_world, profile, sim_config)
-    correction = PoseCorrection(WorldMatcher(annotated_world)) if options.correct_pose else None
+    # A localised robot's belief is right in each frame: its correction does not carry over (world_matching).
+    correction = PoseCorrection(WorldMatcher(annotated_world), carry_over=not profile.localised) \
+        if options.correct_pose else None
     collector = Collector(writer, frame_filter or FrameFilter(), labeller_options, method, correction)
     boxes = world_label_boxes(annotated_world, options.padding_factor)
     waypoints = moving_around_waypoints(annotated_world, options.moving.grid_step, profile.base_radius, options.seed)

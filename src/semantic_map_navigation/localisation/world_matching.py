@@ -7,11 +7,20 @@ labels shifted by as much.  The room's walls and furniture are in the annotated 
 itself says how far the belief is off.  The drift is planar (the base walks on the floor), so only
 x, y and yaw are corrected; floor and ceiling points, which say nothing about those, are left out.
 
-`PoseCorrection` keeps the correction from frame to frame, as a localiser keeps map -> odom: drift
-grows slowly, so each frame needs only a small step from the last correction, and a frame whose
-match is poor (too few points near the world's surfaces or agreeing with them at the end, a step
-larger than drift could make) leaves it unchanged.  Directions the view does not constrain (along a
-lone wall) are held by a small damping, so they stay where they were instead of sliding.
+For a belief that drifts, `PoseCorrection` keeps the correction from frame to frame, as a localiser
+keeps map -> odom: drift grows slowly, so each frame needs only a small step from the last
+correction, and a frame whose match is poor (too few points near the world's surfaces or agreeing
+with them at the end, a step larger than drift could make) leaves it unchanged.  Directions the
+view does not constrain (along a lone wall) are held by a small damping, so they stay where they
+were instead of sliding.
+
+A localised belief (the PR2's amcl) is right to a few centimetres in every frame, and there the
+correction does not carry over: each frame is matched from its own believed pose.  Carried over,
+a correction can walk away from a belief that was never wrong.  Labelling from a map with one
+object misplaced (a closed-loop round, layout 3959), one frame's match stepped it 0.25 m along x
+(just inside the step allowed) while the belief was 1 cm off, and later frames took it to 0.65 m;
+the views of the wall across that direction, which would have pulled it back, asked for too large
+a step or agreed too little and were refused, and the door lost its labels in every frame.
 """
 from dataclasses import dataclass
 from typing import Optional
@@ -147,10 +156,13 @@ class WorldMatcher:
 
 
 class PoseCorrection:
-    """The running correction of a drifting belief, updated from each labelled frame."""
+    """The correction of the believed camera pose, updated from each labelled frame: carried from
+    frame to frame for a belief that drifts (`carry_over`), matched anew from each frame's own
+    believed pose for a localised one."""
 
-    def __init__(self, matcher):
+    def __init__(self, matcher, carry_over=True):
         self.matcher = matcher
+        self.carry_over = carry_over
         self.correction = np.eye(3)
         self.counts = {"corrected": 0, "unmatched": 0, "refused": 0}
 
@@ -162,6 +174,8 @@ class PoseCorrection:
         """Match one frame (points in its optical frame, the believed camera pose in the map); returns
         the match when it was accepted.  Either way `corrected` then gives the best pose known."""
         options = self.matcher.options
+        if not self.carry_over:
+            self.correction = np.eye(3)
         start = self.corrected(camera_pose)
         match = self.matcher.match(start.transform_points(self.matcher.sample(points_optical)), start.position)
         if match is None:
