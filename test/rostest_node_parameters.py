@@ -105,6 +105,12 @@ class NodeParametersTest(unittest.TestCase):
                                 f"_save_dir:={directory}/ds", "_correct_pose:=true")
         self.assert_stops(result, "/col_c", "~correct_pose needs ~world")
 
+    def test_collector_refuses_pose_correction_for_an_unknown_robot(self):
+        with tempfile.TemporaryDirectory() as directory:
+            result = self.start("dataset_collector", "col_d", f"_world:={WORLD}", f"_save_dir:={directory}/ds",
+                                "_correct_pose:=true", "_robot:=no_such_robot")
+        self.assert_stops(result, "/col_d/robot", "no_such_robot: no such robot profile")
+
 
 if __name__ == "__main__":
     rostest.rosrun("semantic_map_navigation", "node_parameters", NodeParametersTest, sys.argv)
