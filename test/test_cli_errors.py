@@ -191,6 +191,12 @@ def test_bag_to_dataset_refuses_a_drifting_tf_without_the_pose_correction(tmp_pa
     assert not (tmp_path / "ds").exists()
 
 
+def test_sim_acquisition_refuses_to_carry_a_correction_it_does_not_make(tmp_path):
+    result = run("sim_acquisition", "--world", WORLD, "-o", tmp_path / "ds", "--no-pose-correction", "--carry-correction")
+    assert_refused(result, 2, "--carry-correction", "--no-pose-correction")
+    assert not (tmp_path / "ds").exists()
+
+
 def test_an_unindexed_bag_suggests_rosbag_reindex(tmp_path):
     bag = write_bag(tmp_path / "recording.bag", keep_open=True)
     shutil.copy(tmp_path / "recording.bag", tmp_path / "cut.bag")  # as a recording killed before its index

@@ -133,6 +133,14 @@ def test_a_localised_belief_is_matched_from_its_own_pose_in_every_frame(room, ca
         np.testing.assert_allclose(correction.correction, np.eye(3))
 
 
+def test_the_acquisition_carries_the_correction_only_without_map_localisation_unless_told():
+    from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions, carries_correction
+    assert not carries_correction(AcquisitionOptions(), load_profile("pr2"))
+    assert carries_correction(AcquisitionOptions(), load_profile("hrp2"))
+    assert carries_correction(AcquisitionOptions(carry_correction=True), load_profile("pr2"))
+    assert not carries_correction(AcquisitionOptions(carry_correction=False), load_profile("hrp2"))
+
+
 def test_the_humanoid_labels_its_frames_where_the_objects_are_when_its_pose_is_corrected(tmp_path, root):
     """The humanoid walks on odometry alone; labelled at its drifting belief, its frames' labels
     slide off the objects.  Matched to the world, they stay on them (graded against the truth)."""

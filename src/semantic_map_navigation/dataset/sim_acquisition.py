@@ -38,6 +38,14 @@ class AcquisitionOptions:
     # Correct the believed camera pose from each kept frame against the annotated world before
     # labelling (localisation/world_matching, dataset_collector's ~correct_pose).
     correct_pose: bool = True
+    # Carry the correction from frame to frame (True) or match each frame from its own believed pose
+    # (False); None: as the robot profile says, carried only where it has no map localisation.
+    carry_correction: Optional[bool] = None
+
+
+def carries_correction(options, profile):
+    """Whether the acquisition's pose correction carries over between frames (see `carry_correction`)."""
+    return not profile.localised if options.carry_correction is None else options.carry_correction
 
 
 @dataclass
@@ -163,7 +171,7 @@ def acquire_in_sim(real_world, annotated_world, profile, writer, options=None, s
         sim_config = replace(sim_config, light_gain=gain, light_tint=tint)
     sim = Simulator(real_world, profile, sim_config)
     # A localised robot's belief is right in each frame: its correction does not carry over (world_matching).
-    correction = PoseCorrection(WorldMatcher(annotated_world), carry_over=not profile.localised) \
+    correction = PoseCorrection(WorldMatcher(annotated_world), carry_over=carries_correction(options, profile)) \
         if options.correct_pose else None
     collector = Collector(writer, frame_filter or FrameFilter(), labeller_options, method, correction)
     boxes = world_label_boxes(annotated_world, options.padding_factor)
