@@ -6,7 +6,7 @@ import pytest
 from semantic_map_navigation.camera_geometry import depth_to_points
 from semantic_map_navigation.geometry import Pose
 from semantic_map_navigation.localisation.world_matching import (PoseCorrection, WorldMatcher, WorldMatchOptions,
-                                                                 planar_pose)
+                                                                 carries_over, planar_pose)
 from semantic_map_navigation.robot_profile import load_profile
 from semantic_map_navigation.sim.render import Renderer
 from semantic_map_navigation.world import world_from_dict
@@ -133,12 +133,11 @@ def test_a_localised_belief_is_matched_from_its_own_pose_in_every_frame(room, ca
         np.testing.assert_allclose(correction.correction, np.eye(3))
 
 
-def test_the_acquisition_carries_the_correction_only_without_map_localisation_unless_told():
-    from semantic_map_navigation.dataset.sim_acquisition import AcquisitionOptions, carries_correction
-    assert not carries_correction(AcquisitionOptions(), load_profile("pr2"))
-    assert carries_correction(AcquisitionOptions(), load_profile("hrp2"))
-    assert carries_correction(AcquisitionOptions(carry_correction=True), load_profile("pr2"))
-    assert not carries_correction(AcquisitionOptions(carry_correction=False), load_profile("hrp2"))
+def test_the_correction_carries_over_only_without_map_localisation_unless_told():
+    assert not carries_over(load_profile("pr2"))
+    assert carries_over(load_profile("hrp2"))
+    assert carries_over(load_profile("pr2"), override=True)
+    assert not carries_over(load_profile("hrp2"), override=False)
 
 
 def test_the_humanoid_labels_its_frames_where_the_objects_are_when_its_pose_is_corrected(tmp_path, root):

@@ -17,7 +17,7 @@ import numpy as np
 from ..camera_geometry import depth_to_points
 from ..coverage import MovingAroundOptions, head_move_time, moving_around_waypoints, waypoint_views
 from ..geometry import Pose
-from ..localisation.world_matching import PoseCorrection, WorldMatcher
+from ..localisation.world_matching import PoseCorrection, WorldMatcher, carries_over
 from ..sim.appearance import AppearanceOptions, randomised_light, randomised_world
 from ..sim.planner import PlanningError
 from ..sim.simulator import SimConfig, Simulator
@@ -41,11 +41,6 @@ class AcquisitionOptions:
     # Carry the correction from frame to frame (True) or match each frame from its own believed pose
     # (False); None: as the robot profile says, carried only where it has no map localisation.
     carry_correction: Optional[bool] = None
-
-
-def carries_correction(options, profile):
-    """Whether the acquisition's pose correction carries over between frames (see `carry_correction`)."""
-    return not profile.localised if options.carry_correction is None else options.carry_correction
 
 
 @dataclass
@@ -171,8 +166,10 @@ def acquire_in_sim(real_world, annotated_world, profile, writer, options=None, s
         sim_config = replace(sim_config, light_gain=gain, light_tint=tint)
     sim = Simulator(real_world, profile, sim_config)
     # A localised robot's belief is right in each frame: its correction does not carry over (world_matching).
-    correction = PoseCorrection(WorldMatcher(annotated_world), carry_over=carries_correction(options, profile)) \
-        if options.correct_pose else None
+    correction = None
+    if options.correct_pose:
+        correction = PoseCorrection(WorldMatcher(annotated_world),
+                                    carry_over=carries_over(profile, options.carry_correction))
     collector = Collector(writer, frame_filter or FrameFilter(), labeller_options, method, correction)
     boxes = world_label_boxes(annotated_world, options.padding_factor)
     waypoints = moving_around_waypoints(annotated_world, options.moving.grid_step, profile.base_radius, options.seed)

@@ -155,6 +155,12 @@ class WorldMatcher:
                           (shift, turn))
 
 
+def carries_over(profile, override=None):
+    """Whether a correction carries from frame to frame for robot `profile`: only where it has no map
+    localisation (its TF drifts), unless `override` (True or False) says otherwise."""
+    return not profile.localised if override is None else override
+
+
 class PoseCorrection:
     """The correction of the believed camera pose, updated from each labelled frame: carried from
     frame to frame for a belief that drifts (`carry_over`), matched anew from each frame's own
