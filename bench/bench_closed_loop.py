@@ -130,6 +130,7 @@ def run_robot(job):
                                hold_out_every=(RoundOptions.hold_out_every if args.hold_out_every is None
                                                else args.hold_out_every),
                                hold_out_tolerance=args.hold_out_tolerance,
+                               sighted_refinement=args.sighted_refinement,
                                acquisition=AcquisitionOptions(duration=args.duration, seed=k,
                                                               moving=MovingAroundOptions(grid_step=args.grid_step)))
         next_model = os.path.join(round_dir, "next.pt")
@@ -250,7 +251,7 @@ def plot(results, path):
 
 
 def main():
-    from semantic_map_navigation.arguments import average_decay, cli, non_negative_float, positive_float, positive_int, unit_interval
+    from semantic_map_navigation.arguments import average_decay, boolean, cli, non_negative_float, positive_float, positive_int, unit_interval
     from semantic_map_navigation.closed_loop import RoundOptions
     from semantic_map_navigation.coverage import MovingAroundOptions
     parser = argparse.ArgumentParser(description=__doc__)
@@ -281,6 +282,10 @@ def main():
                              "model unless it gains there (0: off; default: RoundOptions's, what closed_loop_round uses)")
     parser.add_argument("--hold-out-tolerance", type=cli(unit_interval), default=RoundOptions.hold_out_tolerance,
                         help="keep a fine-tune that loses up to this mean IU on the held-out places (0: it must gain)")
+    parser.add_argument("--sighted-refinement", type=cli(boolean), default=RoundOptions.sighted_refinement,
+                        metavar="{true,false}",
+                        help="look for furniture not found around the saved map's estimate where the current model sees "
+                             "its class (default %(default)s)")
     parser.add_argument("--average-decay", type=cli(average_decay), default=RoundOptions.average_decay,
                         help="fine-tune keeping the moving average of the weights at this decay per iteration (0: off)")
     parser.add_argument("--fine-tunes", type=cli(positive_int), default=RoundOptions.fine_tunes,

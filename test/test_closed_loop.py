@@ -271,3 +271,26 @@ def test_furniture_that_its_points_do_not_show_stays_where_the_map_has_it(room):
     assert all(r.reason and "points near the estimate" in r.reason for r in report), [r.line() for r in report]
     for r in report:
         assert np.allclose(refined.object_pose(r.name).position, room.object_pose(r.name).position)
+
+
+def test_the_round_finds_furniture_the_map_keeps_metres_off_where_the_model_sees_it(tmp_path, room, root):
+    """A saved map that keeps the drawer 4.3 m from where it stands (the task never looks for it):
+    beyond the search around the map's estimate, the shipped model's drawer pixels find it."""
+    from semantic_map_navigation.closed_loop import refined_map
+    from semantic_map_navigation.world import load_world
+    drawer = "room73b2-hrp2-parts-drawer"
+    layout = f"{root}/worlds/room73b2.yaml"
+    off = room.copy()
+    off.object(drawer).pose = Pose.from_xyz_yaw(1.5, 0.5, 0.0, 0.3)
+    off_map = str(tmp_path / "map_drawer_off.yaml")
+    off.save(off_map)
+    truth = room.object_pose(drawer)
+    model = f"{root}/models/compact_rgbd_room73b2.pt"
+    found = {}
+    for sighted in (False, True):
+        work = tmp_path / f"round_{sighted}"
+        work.mkdir()
+        labelled_from, report = refined_map(off_map, layout, "pr2", str(work), few_frames(sighted_refinement=sighted), model)
+        found[sighted] = (load_world(labelled_from).object_pose(drawer), [r.line() for r in report])
+    assert np.linalg.norm(found[False][0].position[:2] - truth.position[:2]) > 1.0, found[False][1]
+    assert np.linalg.norm(found[True][0].position[:2] - truth.position[:2]) < 0.1, found[True][1]

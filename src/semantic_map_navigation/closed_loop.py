@@ -14,7 +14,7 @@ import numpy as np
 
 from .atomic_file import replace_atomically
 from .dataset.frame_filter import FrameFilter
-from .dataset.map_refinement import dataset_points, refine_map
+from .dataset.map_refinement import pooled_frames, refine_map
 from .dataset.sim_acquisition import AcquisitionOptions, acquire_in_sim
 from .dataset.writer import DatasetError, DatasetWriter, read_dataset, world_digest
 from .robot_profile import load_profile
@@ -53,6 +53,10 @@ class RoundOptions:
     # Acquisitions whose frames first put the map's furniture where they show it (refined_map),
     # before the one whose frames are kept; 0 labels from the saved map as it is.
     refine_passes: int = 1
+    # An object the refinement does not find around the map's estimate is looked for where the
+    # current model sees its class in those frames (map_refinement.refine_map's labels): the task
+    # never looks for the drawer, which the map then keeps metres from where it stands.
+    sighted_refinement: bool = True
     # Fit the next model's class offsets on the round's own frames (calibration.calibrate_checkpoint,
     # what calibrate_fcn does): fine-tuning writes a network without offsets.
     calibrate: bool = False
@@ -171,17 +175,20 @@ def acquire_from_map(saved_map, layout, robot, frames_dir, options=None):
     return report
 
 
-def refined_map(saved_map, layout, robot, work_dir, options=None):
+def refined_map(saved_map, layout, robot, work_dir, options=None, model=None):
     """(the map file to label from, [ObjectRefinement] of the last pass): `options.refine_passes`
     times, frames acquired in `layout` from the current map (then discarded) register its furniture
-    (dataset/map_refinement); the result is written to work_dir/map_refined.yaml."""
+    (dataset/map_refinement), where checkpoint `model` (when given, and options.sighted_refinement)
+    sees its class too; the result is written to work_dir/map_refined.yaml."""
     options = options or RoundOptions()
+    segmenter = Segmenter.from_checkpoint(model) if model is not None and options.sighted_refinement else None
     current, report = saved_map, []
     for _ in range(options.refine_passes):
         with tempfile.TemporaryDirectory(prefix="refine_pass_") as scratch:
             frames = os.path.join(scratch, "frames")
             acquire_from_map(current, layout, robot, frames, options)
-            world, report = refine_map(load_world(current), dataset_points(frames))
+            pooled = pooled_frames(frames, segmenter=segmenter)
+            world, report = refine_map(load_world(current), pooled.points, labels=pooled.labels)
         current = os.path.join(work_dir, "map_refined.yaml")
         world.save(current)
     return current, report
@@ -311,7 +318,7 @@ def run_round(saved_map, layout, robot, model, old_datasets, work_dir, next_mode
         if os.path.exists(frames_dir):
             raise RoundError(f"{frames_dir}: exists already; a round acquires into a new directory")
         os.makedirs(work_dir, exist_ok=True)
-        labelled_from, refinement = refined_map(saved_map, layout, robot, work_dir, options)
+        labelled_from, refinement = refined_map(saved_map, layout, robot, work_dir, options, model)
         acquisition = acquire_from_map(labelled_from, layout, robot, frames_dir, options)
     elif not os.path.isdir(frames_dir):
         raise DatasetError(f"{frames_dir}: no such dataset directory")
