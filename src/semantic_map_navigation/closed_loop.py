@@ -55,7 +55,10 @@ class RoundOptions:
     refine_passes: int = 1
     # An object the refinement does not find around the map's estimate is looked for where the
     # current model sees its class in those frames (map_refinement.refine_map's labels): the task
-    # never looks for the drawer, which the map then keeps metres from where it stands.
+    # never looks for the drawer, which the map then keeps metres from where it stands.  On three
+    # recorded rounds with such a drawer the labels went 0.718 -> 0.971, 0.761 -> 0.973 and 0.758
+    # -> 0.958; on nine with a right one they did not change (models/README.md, "Furniture looked
+    # for where the model sees it").
     sighted_refinement: bool = True
     # Fit the next model's class offsets on the round's own frames (calibration.calibrate_checkpoint,
     # what calibrate_fcn does): fine-tuning writes a network without offsets.
