@@ -27,8 +27,7 @@ import numpy as np
 import open3d as o3d
 
 from ..camera_geometry import depth_to_points
-from ..geometry import wrap_angle
-from ..geometry import Pose
+from ..geometry import Pose, wrap_angle
 from ..localisation.box_registration import RegistrationOptions, register_box
 from ..localisation.clustering import dbscan_clusters
 from ..segmentation.inputs import heights_above_floor
@@ -107,11 +106,6 @@ def _segmented(segmenter, path, depth, camera, pose):
         raise DatasetError(f"{path}: refining the map from the model's labels needs image.png")
     heights = heights_above_floor(depth, camera, pose) if segmenter.needs_depth else None
     return segmenter.predict(bgr, depth=depth if segmenter.needs_depth else None, heights=heights)
-
-
-def dataset_points(directory, options=None):
-    """The (N, 3) map-frame points of pooled_frames, without labels."""
-    return pooled_frames(directory, options).points
 
 
 def fixed_structure(world):
