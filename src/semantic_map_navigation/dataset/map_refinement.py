@@ -28,10 +28,11 @@ import open3d as o3d
 
 from ..camera_geometry import depth_to_points
 from ..geometry import Pose, wrap_angle
-from ..localisation.box_registration import RegistrationOptions, register_box
+from ..localisation.box_registration import RegistrationOptions, register_box, shape_boxes, shape_centre
 from ..localisation.clustering import dbscan_clusters
 from ..segmentation.inputs import heights_above_floor
 from ..sim.scene import RaycastScene
+from .boxes import LabelBox
 from .writer import DatasetError, frame_geometry, read_dataset
 
 
@@ -160,9 +161,10 @@ def refine_map(world, points, options=None, labels=None):
         # A fit around the estimate can take other furniture for the object (the drawer of layout
         # 3963, 4.1 m away, fitted to something else 0.56 m from its old place): where the model does not
         # call it by the object's class, the model's sightings are tried, and the fit kept if none holds.
+        class_id = world.class_id(obj.class_name)
         if furniture_labels is not None and (fit.pose is None or _class_share(
-                furniture, furniture_labels, obj, fit.pose, world.class_id(obj.class_name)) < options.min_sighting_share):
-            found, why = _sighted_fit(furniture, furniture_labels, obj, world.class_id(obj.class_name), estimate, options)
+                furniture, furniture_labels, obj, fit.pose, class_id) < options.min_sighting_share):
+            found, why = _sighted_fit(furniture, furniture_labels, obj, class_id, estimate, options)
             if found is not None:
                 fit, sighted = found, True
         if fit.pose is None:
@@ -181,12 +183,12 @@ def _sighted_fit(furniture, labels, obj, class_id, estimate, options):
     clusters = dbscan_clusters(sighted, options.sighting_tolerance, options.min_sighting_voxels)
     if not clusters:
         return None, f"the model sees no cluster of {options.min_sighting_voxels} points of its class"
-    centre = (obj.box_min.astype(float) + obj.box_max.astype(float)) / 2.0
+    _, centre = shape_centre(*shape_boxes(obj))  # what the registration turns the shape about
+    # the origin that puts that centre on a cluster's, facing as the map has it
+    offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, estimate.yaw).transform_points(np.r_[centre, 0.0][None])[0]
     reasons = []
     for members in clusters[:options.sighting_clusters]:
         middle = sighted[members].mean(axis=0)
-        # the origin that puts the shape's centre on the cluster's, facing as the map has it
-        offset = Pose.from_xyz_yaw(0.0, 0.0, 0.0, estimate.yaw).transform_points(centre[None])[0]
         start = Pose.from_xyz_yaw(middle[0] - offset[0], middle[1] - offset[1], estimate.position[2], estimate.yaw)
         fit = register_box(furniture, obj, start, None, options.registration, search=True)
         if fit.pose is None:
@@ -201,6 +203,7 @@ def _sighted_fit(furniture, labels, obj, class_id, estimate, options):
 
 
 def _class_share(points, labels, obj, pose, class_id):
-    local = pose.inverse().transform_points(points)
-    inside = np.all((local >= obj.box_min - 0.02) & (local <= obj.box_max + 0.02), axis=1)
+    """Of `points` inside `obj`'s box at `pose` (2 cm of padding), the share labelled `class_id`."""
+    box = LabelBox(pose.compose(Pose((obj.box_min + obj.box_max) / 2.0)), obj.dimensions + 0.04, class_id)
+    inside = box.contains(points)
     return float(np.mean(labels[inside] == class_id)) if inside.any() else 0.0
